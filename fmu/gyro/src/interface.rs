@@ -52,6 +52,13 @@ static UNITS: &[UnitDef] = &[
         display_units: &[],
     },
     UnitDef {
+        name: "rad2/Hz",
+        exponents: [0, 0, 1, 0, 0, 0, 0, 2],
+        factor: 1.0,
+        offset: 0.0,
+        display_units: &[],
+    },
+    UnitDef {
         name: "ppm/K",
         exponents: [0, 0, 0, 0, -1, 0, 0, 0],
         factor: 1e-6,
@@ -354,6 +361,29 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
     .start_int(1)
     .description("resonator model: envelope (averaged, fast) or carrier (full 3.15 MHz)"),
     param!("rtol", 1e-8, "relative tolerance of the integration (the importer's tolerance overrides it when given)"),
+    flag!("noise", false, "noise sources on: Brownian force, sense current, flicker bias, NCO phase noise"),
+    V::integer("seed", |m| m.param("seed") as i32)
+        .parameter(FIXED)
+        .set_integer(|m, v| {
+            if v < 0 {
+                return Err(ModelError::invalid("seed", v, "must be >= 0"));
+            }
+            m.set_param("seed", f64::from(v))
+        })
+        .int_range(0, i32::MAX)
+        .start_int(1)
+        .description("seed of every noise source (the same seed gives the same output bit for bit)"),
+    flag!("brownian_noise", true, "Brownian (thermomechanical) force noise 4 k_B T C on the modes (with noise on)"),
+    param!("sense_current_noise", solver::gyro::noise_model::DEFAULT_SENSE_CURRENT_NOISE, "sense-amplifier input current noise density in A/sqrt(Hz), one-sided (0 = off; the default gives the paper's ARW of 0.86 deg/sqrt(h))"),
+    V::real("bias_instability", |m| m.param("bias_instability"))
+        .parameter(FIXED)
+        .set_real(|m, v| m.set_param("bias_instability", v))
+        .start(solver::gyro::noise_model::DEFAULT_BIAS_INSTABILITY)
+        .unit("rad/s")
+        .display_unit("deg/h")
+        .description("flicker (1/f) bias of the sense channel as an IEEE 952 bias-instability coefficient (0 = off; default 125 deg/h)"),
+    param!("nco_phase_noise", solver::gyro::noise_model::DEFAULT_NCO_PHASE_NOISE, "rad2/Hz", "1/f demodulation phase noise: one-sided phase PSD at 1 Hz offset (0 = off)"),
+    param!("noise_sample_rate", solver::gyro::noise_model::DEFAULT_NOISE_SAMPLE_RATE, "Hz", "sampling rate of the white noise sources (the PSD is exact well below it)"),
     V::real("applied_alpha_in", |m| m.applied().alpha_in)
         .calculated_parameter()
         .depends_on(&["alpha_in", "f0", "split_ppm", "misalignment_deg", "electrode_pair_angle_deg", "auto_align", "alpha_resolution"])
@@ -375,7 +405,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
 ];
 
 impl FmuModel for EigenGyro {
-    const STATE_VERSION: u32 = 1;
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -552,6 +582,10 @@ mod tests {
                 (fmu::Kind::Real(r), Kind::Real) => {
                     assert_eq!(r.start, Some(expect), "{}", p.name);
                     assert_eq!((r.get)(&m), expect, "{}", p.name);
+                }
+                (fmu::Kind::Integer(i), Kind::Integer) => {
+                    assert_eq!(i.start.map(f64::from), Some(expect), "{}", p.name);
+                    assert_eq!(f64::from((i.get)(&m)), expect, "{}", p.name);
                 }
                 (fmu::Kind::Boolean(b), Kind::Boolean) => {
                     assert_eq!(b.start, Some(expect != 0.0), "{}", p.name);

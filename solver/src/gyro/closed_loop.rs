@@ -60,6 +60,7 @@ use super::calibrate::{calibrate_quantized, quantize};
 use super::device::{Eq2, Gyroscope, Setting};
 use super::electrodes::{planar_virtual, sense_direction};
 use super::electronics::{idx, Electronics, Loop, PllGains};
+use super::noise_model::{force_factor, Held, NoiseBank, NoiseConfig};
 use super::params::DeviceParams;
 use super::propagator::{self, Attempt, Cache, Propagator, PropagatorStats};
 use super::serial::{bad, Reader, Writer};
@@ -121,6 +122,8 @@ pub struct GyroConfig {
     pub fidelity: Fidelity,
     /// Relative tolerance of the integration.
     pub rtol: f64,
+    /// Noise sources ([`noise_model`](super::noise_model); off by default).
+    pub noise: NoiseConfig,
 }
 
 impl Default for GyroConfig {
@@ -130,6 +133,7 @@ impl Default for GyroConfig {
             electronics: Electronics::default(),
             fidelity: Fidelity::Envelope,
             rtol: 1e-8,
+            noise: NoiseConfig::default(),
         }
     }
 }
@@ -349,9 +353,48 @@ struct StepModel {
     d_inputs: Inputs,
     phase_anchor: f64,
     theta_deg: f64,
+    /// `√(4 k_B T / h) L`, `L Lᵀ = C`: force envelope per unit deviate (zero without noise).
+    force_l: [[f64; 2]; 2],
+    /// Noise held over the current grid interval (zero without noise).
+    noise: NoiseTerms,
+}
+
+/// The noise inputs of one grid interval in model units.
+#[derive(Debug, Clone, Copy, Default)]
+struct NoiseTerms {
+    /// Force envelopes on the two coordinates (N).
+    force: [C; 2],
+    /// Sense current envelope (A).
+    current: C,
+    /// Flicker bias as an in-phase demodulator input (A).
+    bias_current: f64,
 }
 
 impl StepModel {
+    /// This step's model with the noise of one grid interval: force and current envelopes,
+    /// bias, and the sense demodulation rotated by `φ_s + φ_n`.
+    fn with_noise(&self, held: &Held, scale_factor: f64, sense_phase: f64) -> StepModel {
+        let mut m = *self;
+        let (l, z) = (self.force_l, held.force_z);
+        m.noise = NoiseTerms {
+            force: [
+                C::new(l[0][0] * z[0], l[0][0] * z[1]),
+                C::new(
+                    l[1][0] * z[0] + l[1][1] * z[2],
+                    l[1][0] * z[1] + l[1][1] * z[3],
+                ),
+            ],
+            current: C::new(held.current[0], held.current[1]),
+            bias_current: held.bias * scale_factor,
+        };
+        if held.phase != 0.0 {
+            let (s, c) = (sense_phase + held.phase).sin_cos();
+            m.electronics.cos_ps = c;
+            m.electronics.sin_ps = s;
+        }
+        m
+    }
+
     #[inline]
     fn inputs_at(&self, tau: f64) -> Inputs {
         self.inputs.at(&self.d_inputs, tau)
@@ -390,9 +433,10 @@ impl StepModel {
         ];
         let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
         let mut b = [[C::ZERO; 2]; 2];
+        let f = self.noise.force;
         let mut r = [
-            C::new(mech.b[0] * u.drive_voltage, 0.0),
-            C::new(mech.b[1] * u.drive_voltage, 0.0),
+            C::new(mech.b[0] * u.drive_voltage, 0.0) + f[0],
+            C::new(mech.b[1] * u.drive_voltage, 0.0) + f[1],
         ];
         for i in 0..2 {
             for j in 0..2 {
@@ -417,7 +461,7 @@ impl StepModel {
 }
 
 /// A small complex number type for the fixed-size envelope arithmetic.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct C {
     re: f64,
     im: f64,
@@ -486,10 +530,15 @@ impl OdeSystem for EnvelopeOde {
         let omega = s.electronics.omega_at(y, theta);
         let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y);
         let d = dot_c(mech.cd, vel);
-        let sv = dot_c(mech.cs, vel);
+        let sv = dot_c(mech.cs, vel) + s.noise.current;
         let (si, sq) = s.electronics.sense_rotate(sv.re, sv.im);
-        s.electronics
-            .rhs_at(y, [d.re, d.im, si, sq], theta, omega, dydt);
+        s.electronics.rhs_at(
+            y,
+            [d.re, d.im, si + s.noise.bias_current, sq],
+            theta,
+            omega,
+            dydt,
+        );
         dydt[idx::MECH] = dq[0].re;
         dydt[idx::MECH + 1] = dq[0].im;
         dydt[idx::MECH + 2] = dq[1].re;
@@ -524,8 +573,10 @@ impl OdeSystem for CarrierLoopOde {
         let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
         let w = y[idx::MECH + 4];
         let volt = u.drive_voltage * cp + mech.k_fb * w;
+        let n = &s.noise;
         let id = mech.cd[0] * v[0] + mech.cd[1] * v[1];
-        let is = mech.cs[0] * v[0] + mech.cs[1] * v[1];
+        // Band-limited noise currents and forces: Re(X e^{jφ}) of their envelopes.
+        let is = mech.cs[0] * v[0] + mech.cs[1] * v[1] + (n.current.re * cp - n.current.im * sp);
         // cos(φ + φ_s), sin(φ + φ_s).
         let e = &s.electronics;
         let (cps, sps) = (cp * e.cos_ps - sp * e.sin_ps, sp * e.cos_ps + cp * e.sin_ps);
@@ -534,7 +585,7 @@ impl OdeSystem for CarrierLoopOde {
             [
                 2.0 * id * cp,
                 -2.0 * id * sp,
-                2.0 * is * cps,
+                2.0 * is * cps + n.bias_current,
                 -2.0 * is * sps,
             ],
             theta,
@@ -542,7 +593,7 @@ impl OdeSystem for CarrierLoopOde {
             dydt,
         );
         for i in 0..2 {
-            let mut f = mech.b[i] * volt;
+            let mut f = mech.b[i] * volt + (n.force[i].re * cp - n.force[i].im * sp);
             for j in 0..2 {
                 f -= (mech.c[i][j] + u.rate * mech.g[i][j]) * v[j] + mech.k[i][j] * q[j];
             }
@@ -585,6 +636,7 @@ pub struct Gyro {
     integrator: Dop853,
     propagator: Propagator,
     exponential: bool,
+    noise: Option<NoiseBank>,
 }
 
 const ZERO_INPUTS: Inputs = Inputs {
@@ -601,6 +653,7 @@ impl Gyro {
     pub fn new(config: GyroConfig, inputs: Inputs) -> Result<Gyro, GyroError> {
         let gyro = Gyroscope::new(config.device)?;
         config.electronics.validate(config.device.f0)?;
+        config.noise.validate()?;
         if !(config.rtol.is_finite() && config.rtol >= 1e-14 && config.rtol <= 1e-2) {
             return Err(GyroError::parameter(
                 "rtol",
@@ -733,6 +786,22 @@ impl Gyro {
         }
         let env_atol: [f64; propagator::N] = std::array::from_fn(|i| rtol * scales[i]);
         let atol = Tolerance::Vector(scales.iter().map(|s| rtol * s).collect());
+        let noise = if config.noise.enabled {
+            if config.noise.brownian {
+                let eq = gyro.eq2(inputs.temperature)?;
+                let h = config.noise.sample_period();
+                if force_factor(&eq.c, inputs.temperature, h).is_none() {
+                    return Err(GyroError::parameter(
+                        "cross_damping_ppm",
+                        config.device.cross_damping_ppm,
+                        "the damping matrix must be positive definite for Brownian noise",
+                    ));
+                }
+            }
+            Some(NoiseBank::new(config.noise)?)
+        } else {
+            None
+        };
         let n = scales.len();
         let integrator = Dop853::new(
             n,
@@ -754,6 +823,7 @@ impl Gyro {
             integrator,
             propagator: Propagator::new(env_atol, rtol),
             exponential: true,
+            noise,
         })
     }
 
@@ -875,6 +945,17 @@ impl Gyro {
             ));
         }
         let ps = el.sense_phase_deg.to_radians();
+        let force_l = match &self.noise {
+            Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
+                .ok_or_else(|| {
+                    GyroError::parameter(
+                        "cross_damping_ppm",
+                        self.config.device.cross_damping_ppm,
+                        "the damping matrix must be positive definite for Brownian noise",
+                    )
+                })?,
+            _ => [[0.0; 2]; 2],
+        };
         Ok(StepModel {
             gyro: self.gyro,
             mech,
@@ -891,6 +972,8 @@ impl Gyro {
             d_inputs: d,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
+            force_l,
+            noise: NoiseTerms::default(),
         })
     }
 
@@ -904,32 +987,26 @@ impl Gyro {
             ));
         }
         self.inputs.at(&self.d_inputs, h).validate()?;
-        let memory: StepMemory = self.integrator.memory();
         let model = self.step_model()?;
+        let memory: StepMemory = self.integrator.memory();
+        let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
+        let mut saved: Option<Cache> = None;
+        let mut bank = self.noise.take();
+        let bank0 = bank.clone();
         let mut y = self.state;
-        let mut tau = 0.0;
-        let result = match self.config.fidelity {
-            Fidelity::Envelope => {
-                let sys = EnvelopeOde(model);
-                if model.varying_mech || !self.exponential {
-                    self.integrator
-                        .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], h)
-                } else {
-                    let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-                    let r = self.advance_envelope(&sys, h, &mut ye);
-                    y[..ENVELOPE_DIM].copy_from_slice(&ye);
-                    r
-                }
-            }
-            Fidelity::Carrier => {
-                let sys = CarrierLoopOde(model);
-                self.integrator.integrate(&sys, &mut tau, &mut y, h)
-            }
-        };
+        let result = self.integrate_step(&model, h, &mut y, bank.as_mut(), &mut saved);
         if let Err(e) = result {
             self.integrator.restore(memory);
-            return Err(e.into());
+            let p = &mut self.propagator;
+            p.cooldown = cooldown0;
+            p.stats = stats0;
+            if let Some(c) = saved {
+                p.cache = c;
+            }
+            self.noise = bank0;
+            return Err(e);
         }
+        self.noise = bank;
         // Fold the phase deviation into the anchor; ψ restarts at 0.
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
         self.phase_anchor = phi.rem_euclid(TAU);
@@ -942,76 +1019,142 @@ impl Gyro {
         Ok(())
     }
 
-    /// The envelope fidelity over `[0, h]` in equal exponential substeps (see the module
-    /// docs), falling back to the adaptive integrator per substep. On error the propagator is
-    /// as it was before the call (the caller restores the integrator and keeps the state).
-    fn advance_envelope(
+    /// The step `[0, h]` as segments: without noise one segment; with noise one per grid
+    /// interval it touches, each with the noise held on that interval. A segment that covers
+    /// a whole interval has length `h_n` exactly (not `t_{k+1} − t_k` in floating point), so
+    /// every step pattern over the same grid takes the same substeps from the same states.
+    fn integrate_step(
+        &mut self,
+        model: &StepModel,
+        h: f64,
+        y: &mut [f64; CARRIER_DIM],
+        bank: Option<&mut NoiseBank>,
+        saved: &mut Option<Cache>,
+    ) -> Result<(), GyroError> {
+        let Some(b) = bank else {
+            return self.segment(model, 0.0, h, h, y, saved);
+        };
+        let hn = b.sample_period();
+        // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
+        // far below any step a user means.
+        let tol = 1e-9 * hn;
+        let sf = self.cal.scale_factor;
+        let ps = self.config.electronics.sense_phase_deg.to_radians();
+        let mut tau0 = 0.0;
+        loop {
+            let to_end = hn - b.pos;
+            let rem = h - tau0;
+            let last = rem <= to_end + tol;
+            let (tau1, hs, completes) = if last {
+                let completes = (rem - to_end).abs() <= tol;
+                let hs = if b.pos == 0.0 && completes { hn } else { rem };
+                (h, hs, completes)
+            } else {
+                let hs = if b.pos == 0.0 { hn } else { to_end };
+                (tau0 + hs, hs, true)
+            };
+            let m = model.with_noise(&b.held(), sf, ps);
+            self.segment(&m, tau0, tau1, hs, y, saved)?;
+            if completes {
+                b.next()?;
+            } else {
+                b.pos += hs;
+            }
+            if last {
+                return Ok(());
+            }
+            tau0 = tau1;
+        }
+    }
+
+    /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` held.
+    fn segment(
+        &mut self,
+        model: &StepModel,
+        tau0: f64,
+        tau1: f64,
+        hs: f64,
+        y: &mut [f64; CARRIER_DIM],
+        saved: &mut Option<Cache>,
+    ) -> Result<(), GyroError> {
+        let mut tau = tau0;
+        match self.config.fidelity {
+            Fidelity::Envelope => {
+                let sys = EnvelopeOde(*model);
+                if model.varying_mech || !self.exponential {
+                    self.integrator
+                        .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
+                } else {
+                    let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
+                    let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
+                    let hss = hs / n;
+                    for k in 0..n as usize {
+                        self.envelope_substep(&sys, tau0 + k as f64 * hss, hss, &mut ye, saved)?;
+                    }
+                    y[..ENVELOPE_DIM].copy_from_slice(&ye);
+                }
+            }
+            Fidelity::Carrier => {
+                let sys = CarrierLoopOde(*model);
+                self.integrator.integrate(&sys, &mut tau, y, tau1)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One exponential substep `[t₀, t₀ + hs]` of the envelope fidelity (see the module docs),
+    /// falling back to the adaptive integrator. Before its first change to the propagator's
+    /// operator cache in a communication step, the cache is saved in `saved` so the caller
+    /// can roll back.
+    fn envelope_substep(
         &mut self,
         sys: &EnvelopeOde,
-        h: f64,
+        t0: f64,
+        hs: f64,
         y: &mut [f64; ENVELOPE_DIM],
+        saved: &mut Option<Cache>,
     ) -> Result<(), OdeError> {
-        let n = (h / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
-        let hs = h / n;
-        let n = n as usize;
-        let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
-        let mut saved: Option<Cache> = None;
         let amp_min = 0.5 * self.cal.drive_amplitude;
-        let mut result = Ok(());
-        for k in 0..n {
-            let t0 = k as f64 * hs;
-            let p = &mut self.propagator;
-            let locked = Loop::theta(y).abs() < 0.1 && y[idx::LPF].hypot(y[idx::LPF + 2]) > amp_min;
-            let mut accepted = None;
-            if p.cooldown > 0 {
-                p.cooldown -= 1;
-            } else if locked {
-                let mut refreshed = false;
-                if p.cache.h != hs {
-                    saved.get_or_insert_with(|| p.cache.clone());
-                    p.refresh(sys, t0, y, hs);
-                    refreshed = true;
-                }
-                loop {
-                    if p.cache.h == hs {
-                        if let Attempt::Accepted(y1) = p.attempt(sys, t0, y) {
-                            accepted = Some(y1);
-                            break;
-                        }
-                    }
-                    if refreshed {
-                        p.cooldown = propagator::COOLDOWN;
-                        break;
-                    }
-                    saved.get_or_insert_with(|| p.cache.clone());
-                    p.refresh(sys, t0, y, hs);
-                    refreshed = true;
-                }
+        let p = &mut self.propagator;
+        let locked = Loop::theta(y).abs() < 0.1 && y[idx::LPF].hypot(y[idx::LPF + 2]) > amp_min;
+        let mut accepted = None;
+        if p.cooldown > 0 {
+            p.cooldown -= 1;
+        } else if locked {
+            let mut refreshed = false;
+            if p.cache.h != hs {
+                saved.get_or_insert_with(|| p.cache.clone());
+                p.refresh(sys, t0, y, hs);
+                refreshed = true;
             }
-            match accepted {
-                Some(y1) => {
-                    *y = y1;
-                    p.stats.exponential_steps += 1;
-                }
-                None => {
-                    p.stats.fallbacks += 1;
-                    let mut tau = t0;
-                    if let Err(e) = self.integrator.integrate(sys, &mut tau, y, t0 + hs) {
-                        result = Err(e);
+            loop {
+                if p.cache.h == hs {
+                    if let Attempt::Accepted(y1) = p.attempt(sys, t0, y) {
+                        accepted = Some(y1);
                         break;
                     }
                 }
+                if refreshed {
+                    p.cooldown = propagator::COOLDOWN;
+                    break;
+                }
+                saved.get_or_insert_with(|| p.cache.clone());
+                p.refresh(sys, t0, y, hs);
+                refreshed = true;
             }
         }
-        if result.is_err() {
-            let p = &mut self.propagator;
-            p.cooldown = cooldown0;
-            p.stats = stats0;
-            if let Some(c) = saved {
-                p.cache = c;
+        match accepted {
+            Some(y1) => {
+                *y = y1;
+                p.stats.exponential_steps += 1;
+            }
+            None => {
+                p.stats.fallbacks += 1;
+                let mut tau = t0;
+                self.integrator.integrate(sys, &mut tau, y, t0 + hs)?;
             }
         }
-        result
+        Ok(())
     }
 
     /// Choose how the envelope fidelity is propagated: exponentially where the error test
@@ -1043,9 +1186,13 @@ impl Gyro {
             pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
             ..Outputs::default()
         };
-        let Ok(model) = self.step_model() else {
+        let Ok(mut model) = self.step_model() else {
             return out;
         };
+        if let Some(b) = &self.noise {
+            let ps = self.config.electronics.sense_phase_deg.to_radians();
+            model = model.with_noise(&b.held(), sf, ps);
+        }
         let omega = model.electronics.omega(y);
         out.drive_frequency = omega / TAU;
         out.frequency_split = model.mech.split_hz();
@@ -1055,12 +1202,15 @@ impl Gyro {
                 let (s, c) = self.phase_anchor.sin_cos();
                 let rot = C::new(c, s);
                 out.i_drive = (dot_c(model.mech.cd, vel) * rot).re;
-                out.i_sense = (dot_c(model.mech.cs, vel) * rot).re;
+                out.i_sense = ((dot_c(model.mech.cs, vel) + model.noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
+                let (sp, cp) = self.phase_anchor.sin_cos();
+                let n = model.noise.current;
                 out.i_drive = model.mech.cd[0] * v[0] + model.mech.cd[1] * v[1];
-                out.i_sense = model.mech.cs[0] * v[0] + model.mech.cs[1] * v[1];
+                out.i_sense =
+                    model.mech.cs[0] * v[0] + model.mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
             }
         }
         out
@@ -1110,6 +1260,16 @@ impl Gyro {
             Fidelity::Carrier => 1,
         });
         w.f64(self.config.rtol);
+        let nz = &self.config.noise;
+        w.u8(u8::from(nz.enabled));
+        w.u64(nz.seed);
+        w.u8(u8::from(nz.brownian));
+        w.f64s(&[
+            nz.sense_current_noise,
+            nz.bias_instability,
+            nz.nco_phase_noise,
+            nz.sample_rate_hz,
+        ]);
         let c = &self.cal;
         w.f64s(&[
             c.setting.alpha_in,
@@ -1149,6 +1309,14 @@ impl Gyro {
         for m in [&p.cache.l, &p.cache.p1, &p.cache.p2] {
             for col in m.iter() {
                 w.f64s(col);
+            }
+        }
+        if let Some(b) = &self.noise {
+            let mut words = Vec::with_capacity(b.state_len());
+            b.save(&mut words);
+            w.u32(words.len() as u32);
+            for x in words {
+                w.u64(x);
             }
         }
         w.finish()
@@ -1196,11 +1364,22 @@ impl Gyro {
             b => return Err(bad(at, format!("fidelity byte {b}"))),
         };
         let rtol = f(&mut r, "rtol")?;
+        let noise = NoiseConfig {
+            enabled: r.bool("noise")?,
+            seed: r.u64()?,
+            brownian: r.bool("brownian_noise")?,
+            sense_current_noise: f(&mut r, "sense_current_noise")?,
+            bias_instability: f(&mut r, "bias_instability")?,
+            nco_phase_noise: f(&mut r, "nco_phase_noise")?,
+            sample_rate_hz: f(&mut r, "noise_sample_rate")?,
+        };
+        noise.validate()?;
         let config = GyroConfig {
             device,
             electronics,
             fidelity,
             rtol,
+            noise,
         };
         let gyro = Gyroscope::new(device)?;
         electronics.validate(device.f0)?;
@@ -1291,6 +1470,26 @@ impl Gyro {
             }
         }
         propagator.cache = cache;
+        let bank = if noise.enabled {
+            let mut bank = NoiseBank::new(noise)?;
+            let at = r.offset();
+            let len = r.u32()? as usize;
+            if len != bank.state_len() {
+                return Err(bad(
+                    at,
+                    format!("{len} noise state words, expected {}", bank.state_len()),
+                ));
+            }
+            let mut words = Vec::with_capacity(len);
+            for _ in 0..len {
+                words.push(r.u64()?);
+            }
+            bank.restore(&words)
+                .map_err(|e| bad(at, format!("noise state: {e}")))?;
+            Some(bank)
+        } else {
+            None
+        };
         r.end()?;
         Ok(Gyro {
             config,
@@ -1304,6 +1503,7 @@ impl Gyro {
             integrator,
             propagator,
             exponential,
+            noise: bank,
         })
     }
 }

@@ -285,6 +285,54 @@ pub const PARAMETERS: &[Parameter] = &[
         "relative tolerance of the integration",
         gyro.rtol
     ),
+    boolean!(
+        "noise",
+        "noise sources on (Brownian force, sense current, flicker bias, NCO phase noise)",
+        gyro.noise.enabled
+    ),
+    Parameter {
+        name: "seed",
+        role: Role::Parameter,
+        kind: Kind::Integer,
+        unit: "",
+        description: "seed of every noise source (the same seed gives the same output bit for bit)",
+        get: |c| c.gyro.noise.seed as f64,
+        // Whole and non-negative by `check`; `NoiseConfig::validate` bounds it.
+        set: |c, v| c.gyro.noise.seed = if v >= 0.0 { v as u64 } else { u64::MAX },
+    },
+    boolean!(
+        "brownian_noise",
+        "Brownian (thermomechanical) force noise 4 k_B T C on the modes (with noise on)",
+        gyro.noise.brownian
+    ),
+    real!(
+        Parameter,
+        "sense_current_noise",
+        "A/sqrt(Hz)",
+        "sense-amplifier input current noise density, one-sided (0 = off)",
+        gyro.noise.sense_current_noise
+    ),
+    real!(
+        Parameter,
+        "bias_instability",
+        "rad/s",
+        "flicker (1/f) bias of the sense channel as an IEEE 952 bias-instability coefficient (0 = off)",
+        gyro.noise.bias_instability
+    ),
+    real!(
+        Parameter,
+        "nco_phase_noise",
+        "rad2/Hz",
+        "1/f demodulation phase noise: one-sided phase PSD at 1 Hz offset (0 = off)",
+        gyro.noise.nco_phase_noise
+    ),
+    real!(
+        Parameter,
+        "noise_sample_rate",
+        "Hz",
+        "sampling rate of the white noise sources (the PSD is exact below a tenth of it)",
+        gyro.noise.sample_rate_hz
+    ),
 ];
 
 /// The table entry for `name`.
@@ -395,6 +443,7 @@ impl Config {
     pub fn validate(&self) -> Result<(), GyroError> {
         self.gyro.device.validate()?;
         self.gyro.electronics.validate(self.gyro.device.f0)?;
+        self.gyro.noise.validate()?;
         self.inputs.validate()?;
         self.conditions().validate()
     }
@@ -414,7 +463,8 @@ mod tests {
                 p.name
             );
             let v = match p.kind {
-                Kind::Real | Kind::Integer => 1.25 + k as f64,
+                Kind::Real => 1.25 + k as f64,
+                Kind::Integer => 1.0 + k as f64,
                 Kind::Boolean => 0.0,
                 Kind::Enumeration(items) => (items.len() - 1) as f64,
             };

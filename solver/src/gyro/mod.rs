@@ -46,6 +46,7 @@ pub mod crosscheck;
 pub mod device;
 pub mod electrodes;
 pub mod electronics;
+pub mod noise_model;
 pub mod params;
 pub mod propagator;
 pub mod response;
@@ -57,6 +58,7 @@ pub use closed_loop::{Fidelity, Gyro, GyroConfig, Input, Inputs, Outputs};
 pub use config::Config;
 pub use device::{DeviceModel, Gyroscope, Resonator, Setting};
 pub use electrodes::ElectrodePair;
+pub use noise_model::NoiseConfig;
 pub use params::DeviceParams;
 
 use crate::modal::ModalError;
@@ -121,6 +123,9 @@ pub enum GyroError {
     /// Time integration failed.
     #[error("integration: {0}")]
     Ode(#[from] OdeError),
+    /// A noise source could not be built, advanced or restored.
+    #[error("noise: {0}")]
+    Noise(crate::noise::NoiseError),
     /// A serialized [`Gyro`] state that cannot be restored (foreign, truncated, corrupt, or
     /// of another format version).
     #[error("serialized gyro state rejected at byte {offset}: {reason}")]

@@ -1,0 +1,508 @@
+//! Noise of the closed-loop gyroscope: what it is, how it enters both fidelities, and how it is
+//! discretized (DESIGN.md section 5).
+//!
+//! # Sources
+//! All PSDs are **one-sided** (`∫₀^∞ S(f) df` is the variance); [`crate::noise`] and
+//! [`crate::allan`] state the conversions to IEEE Std 952's two-sided coefficients.
+//!
+//! | source | parameter | model |
+//! |---|---|---|
+//! | Brownian (thermomechanical) force | always on with `noise` | force `f(t)` on Eq. 2 with PSD matrix `4 k_B T C` (N²/Hz), `T` the die temperature, `C` the damping matrix (fluctuation–dissipation; `4 k_B T c` on each mode when `C` is diagonal) |
+//! | sense-amplifier current noise | `sense_current_noise` `√S_i` (A/√Hz) | white current added to the sense current before demodulation |
+//! | flicker bias | `bias_instability` `B` (rad/s) | 1/f noise of the sense channel's baseband (demodulator, ADC) referred to the rate: PSD `h₋₁/f` with `h₋₁ = B²/π`, whose Allan floor is `0.664 B` |
+//! | NCO phase noise | `nco_phase_noise` `S_φ(1 Hz)` (rad²/Hz) | 1/f phase jitter `φ_n(t)` (PSD `S_φ(1 Hz)/f`) between the sense current and its demodulation reference |
+//!
+//! The drive loop locks the NCO to the pickoff phase, so a common phase error of drive and
+//! reference is tracked out; what reaches the rate output is the jitter `φ_n` between the sense
+//! signal and its reference (DAC and ADC clock paths): the demodulator sees the sense phasor
+//! rotated by `φ_s + φ_n(t)`, so a residual quadrature `Ω_q` leaks into the rate output as
+//! `Ω_q φ_n(t)`. That is a signal-dependent flicker, `B_φ = |Ω_q| √(π S_φ(1 Hz))`: zero for
+//! exact eigenmode coefficients, growing with the quadrature that a finite `alpha_resolution`
+//! leaves — the paper's explanation of its bias instability. With every coefficient exact
+//! (`alpha_resolution = 0`, the default) the bias instability is the flicker bias `B`.
+//!
+//! # Envelope form
+//! A band-pass process `x(t) = Re(X(t) e^{jφ(t)})` around the NCO phase `φ` with one-sided PSD
+//! `S` near the carrier has a complex envelope `X = X_r + j X_i` whose parts are independent
+//! baseband processes of one-sided PSD `2 S` each (the in-phase part carries half the power in
+//! half the bandwidth). So the envelope equations of [`closed_loop`](super::closed_loop) get the
+//! force envelope `F`, `Re F` and `Im F` each of PSD matrix `8 k_B T C`, on the right-hand side of
+//! `(2jωM + C + ΩG) Q' = …`, and the sense phasor gets `N`, parts of PSD `2 S_i`. The carrier
+//! fidelity uses the same envelopes modulated onto the NCO phase, `f = Re(F e^{jφ})`,
+//! `i_n = Re(N e^{jφ})`: band-limited white noise of the right PSD within `±f_n/2` of the carrier
+//! (`f_n` the noise sampling rate, 10 kHz by default: 20 times the resonator's 500 Hz
+//! bandwidth), so the two fidelities see the same noise realization and can be compared.
+//! A 1/f rate noise `b(t)` is added to the in-phase demodulator input as the current
+//! `SF · b(t)` (`SF` the scale factor), so it reaches `rate_estimate` as `b(t)`.
+//!
+//! # Discretization
+//! The white sources are sampled on a fixed grid `t_k = k/f_n` (`noise_sample_rate`) and held on
+//! each interval at their **interval average**: for a white process of one-sided PSD `S` that is
+//! a Gaussian of variance `S/(2h)`, `h = 1/f_n`, independent between intervals. The integral of
+//! the held input over every interval has exactly the continuous process's variance `S h / 2`,
+//! so the noise angle (the integral of the noise rate) is exact on the grid whatever `h` is: the
+//! discretization leaves the PSD exact at low frequency and shapes it by `sinc²(π f h)` only
+//! (−0.2 % at the 250 Hz rate bandwidth for `h` = 0.1 ms, −3 % at the 1 kHz filter cutoff).
+//! The integration steps end on every grid point, so each step sees one held value and the ODE
+//! with the held input is integrated to the solver's tolerance — in the envelope fidelity by
+//! the exponential propagator, exact for the linear part of the system with constant forcing.
+//! The flicker sources are sums of Ornstein–Uhlenbeck processes updated exactly
+//! ([`FlickerNoise`]) on a coarser grid (every `flicker_decimation` white samples, keeping the
+//! band's top pole at least ten samples per period) over `[1 µHz, 100 Hz]`: the 1/f law holds
+//! from `τ ≈ 2 ms` to `τ ≈ 10⁵ s` in the Allan deviation.
+//!
+//! # Determinism and state
+//! Every source draws from its own stream of one seed (`seed`), and randomness is drawn per
+//! grid sample, never per call: the same seed gives the same noise on any communication-step
+//! pattern over the same time grid, and the whole generator state (RNG words and draw counts,
+//! OU states) is part of [`Gyro::serialize`](super::Gyro::serialize).
+
+use crate::noise::{FlickerBand, FlickerNoise, NoiseError, NoiseSource, WhiteNoise};
+
+use super::params::K_BOLTZMANN;
+use super::GyroError;
+
+/// Default `sense_current_noise` (A/√Hz, one-sided): with the Brownian noise of the default
+/// device (24.6 deg/h/√Hz one-sided) it gives the paper's total ARW of 0.86 deg/√h:
+/// `√S_i = SF · √(2 N² − S_B) / √2`, `N` = 0.86 deg/√h as `(deg/h)/√Hz` is `0.86 · 60`,
+/// `S_B` the Brownian rate PSD, `SF` = 1.6192 nA/(deg/s) (checked by a test against the closed
+/// forms [`brownian_rate_psd`] and [`current_noise_rate_psd`]).
+pub const DEFAULT_SENSE_CURRENT_NOISE: f64 = 2.185e-11;
+
+/// Default `bias_instability` (rad/s): 125 deg/h, the paper's measured bias instability.
+pub const DEFAULT_BIAS_INSTABILITY: f64 = 125.0 / 3600.0 * (std::f64::consts::PI / 180.0);
+
+/// Default `nco_phase_noise`: one-sided phase PSD at 1 Hz, `S_φ(1 Hz)` (rad²/Hz); `1e-10`
+/// is `L(1 Hz) = −103 dBc/Hz`, a plain DDS/DAC at a few MHz.
+pub const DEFAULT_NCO_PHASE_NOISE: f64 = 1e-10;
+
+/// Default `noise_sample_rate` (Hz).
+pub const DEFAULT_NOISE_SAMPLE_RATE: f64 = 1e4;
+
+/// Band of the flicker sources (Hz).
+pub const FLICKER_BAND: (f64, f64) = (1e-6, 100.0);
+
+/// Noise parameters (DESIGN.md section 7 names in brackets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseConfig {
+    /// Any noise at all (`noise`).
+    pub enabled: bool,
+    /// Seed of every source (`seed`).
+    pub seed: u64,
+    /// Brownian force noise on (`brownian_noise`; only with `enabled`).
+    pub brownian: bool,
+    /// Sense-amplifier current noise, one-sided (A/√Hz) (`sense_current_noise`).
+    pub sense_current_noise: f64,
+    /// Flicker bias, IEEE 952 bias-instability coefficient (rad/s) (`bias_instability`).
+    pub bias_instability: f64,
+    /// One-sided phase PSD at 1 Hz of the 1/f demodulation phase noise (rad²/Hz)
+    /// (`nco_phase_noise`).
+    pub nco_phase_noise: f64,
+    /// Sampling rate of the white sources (Hz) (`noise_sample_rate`).
+    pub sample_rate_hz: f64,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        NoiseConfig {
+            enabled: false,
+            seed: 1,
+            brownian: true,
+            sense_current_noise: DEFAULT_SENSE_CURRENT_NOISE,
+            bias_instability: DEFAULT_BIAS_INSTABILITY,
+            nco_phase_noise: DEFAULT_NCO_PHASE_NOISE,
+            sample_rate_hz: DEFAULT_NOISE_SAMPLE_RATE,
+        }
+    }
+}
+
+impl NoiseConfig {
+    /// Largest accepted seed (`2⁵³`, so it travels exactly as an `f64`).
+    pub const MAX_SEED: u64 = 1 << 53;
+
+    /// Check every value (also when `enabled` is off, so a bad value is caught early).
+    pub fn validate(&self) -> Result<(), GyroError> {
+        for (name, v) in [
+            ("sense_current_noise", self.sense_current_noise),
+            ("bias_instability", self.bias_instability),
+            ("nco_phase_noise", self.nco_phase_noise),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(GyroError::parameter(name, v, "must be finite and >= 0"));
+            }
+        }
+        let f = self.sample_rate_hz;
+        // The flicker band's top (100 Hz) needs ten samples per period at least, and the grid
+        // must stay far below the carrier (a band-limited envelope).
+        if !(f.is_finite() && (1e3..=1e6).contains(&f)) {
+            return Err(GyroError::parameter(
+                "noise_sample_rate",
+                f,
+                "must lie in [1e3, 1e6] Hz",
+            ));
+        }
+        if self.seed > Self::MAX_SEED {
+            return Err(GyroError::parameter(
+                "seed",
+                self.seed as f64,
+                "must lie in [0, 2^53]",
+            ));
+        }
+        Ok(())
+    }
+
+    /// White-noise sample period `h = 1/f_n` (s).
+    pub fn sample_period(&self) -> f64 {
+        1.0 / self.sample_rate_hz
+    }
+
+    /// White samples per flicker sample: the flicker grid is as coarse as keeps ten samples per
+    /// period of the band's top pole.
+    pub fn flicker_decimation(&self) -> u64 {
+        ((self.sample_rate_hz / (10.0 * FLICKER_BAND.1)).floor() as u64).max(1)
+    }
+}
+
+/// One-sided Brownian noise-equivalent rate PSD ((rad/s)²/Hz) of a mode-matched device in
+/// closed form: the sense-mode force noise `4 k_B T c` against the Coriolis force
+/// `2 m A_g ω X Ω` of a drive amplitude `X = η V_d/(c ω)`, doubled by in-phase demodulation;
+/// with `Rm = c/η²` and `c = m ω/Q`:
+/// `S_B = 2 · 4 k_B T Rm · (ω / (2 Q A_g V_d))²`.
+pub fn brownian_rate_psd(
+    temperature: f64,
+    motional_resistance: f64,
+    omega: f64,
+    quality_factor: f64,
+    angular_gain: f64,
+    drive_voltage: f64,
+) -> f64 {
+    let g = omega / (2.0 * quality_factor * angular_gain * drive_voltage);
+    8.0 * K_BOLTZMANN * temperature * motional_resistance * g * g
+}
+
+/// One-sided rate PSD ((rad/s)²/Hz) of a white sense current of one-sided PSD `s_i` (A²/Hz)
+/// read through in-phase demodulation with scale factor `sf` (A per rad/s): `2 s_i / sf²`.
+pub fn current_noise_rate_psd(s_i: f64, sf: f64) -> f64 {
+    2.0 * s_i / (sf * sf)
+}
+
+/// The held noise values of one grid interval, in the units the model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Held {
+    /// Unit-variance deviates of the force envelope: `[Re F₁, Im F₁, Re F₂, Im F₂]` before
+    /// scaling by `√(4 k_B T / h)` and the Cholesky factor of `C`.
+    pub force_z: [f64; 4],
+    /// Sense current envelope `[Re N, Im N]` (A).
+    pub current: [f64; 2],
+    /// Flicker bias (rad/s).
+    pub bias: f64,
+    /// Demodulation phase jitter (rad).
+    pub phase: f64,
+}
+
+/// The seeded sources of one gyro and the sample they are at.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct NoiseBank {
+    config: NoiseConfig,
+    h: f64,
+    decimation: u64,
+    /// `[Re F₁, Im F₁, Re F₂, Im F₂, Re N, Im N]`; force parts unit variance, current in A.
+    white: [WhiteNoise; 6],
+    bias: Option<FlickerNoise>,
+    phase: Option<FlickerNoise>,
+    index: u64,
+    /// Time elapsed in the current interval (s), in `[0, h)`.
+    pub pos: f64,
+}
+
+impl From<NoiseError> for GyroError {
+    fn from(e: NoiseError) -> Self {
+        GyroError::Noise(e)
+    }
+}
+
+impl NoiseBank {
+    /// The sources of `config` (which must be enabled), at sample 0.
+    pub fn new(config: NoiseConfig) -> Result<NoiseBank, GyroError> {
+        config.validate()?;
+        let h = config.sample_period();
+        let seed = config.seed;
+        // A PSD of 2h makes a held force sample a unit normal; each current envelope part has
+        // one-sided PSD 2 S_i.
+        let unit = if config.brownian { 2.0 * h } else { 0.0 };
+        let s_i = config.sense_current_noise * config.sense_current_noise;
+        let white = [
+            WhiteNoise::new(unit, h, seed, 0)?,
+            WhiteNoise::new(unit, h, seed, 1)?,
+            WhiteNoise::new(unit, h, seed, 2)?,
+            WhiteNoise::new(unit, h, seed, 3)?,
+            WhiteNoise::new(2.0 * s_i, h, seed, 4)?,
+            WhiteNoise::new(2.0 * s_i, h, seed, 5)?,
+        ];
+        let decimation = config.flicker_decimation();
+        let hf = h * decimation as f64;
+        let band = FlickerBand::new(FLICKER_BAND.0, FLICKER_BAND.1);
+        let bias = (config.bias_instability > 0.0)
+            .then(|| {
+                FlickerNoise::from_bias_instability(config.bias_instability, band, hf, seed, 6)
+            })
+            .transpose()?;
+        let phase = (config.nco_phase_noise > 0.0)
+            .then(|| FlickerNoise::new(config.nco_phase_noise, band, hf, seed, 7))
+            .transpose()?;
+        Ok(NoiseBank {
+            config,
+            h,
+            decimation,
+            white,
+            bias,
+            phase,
+            index: 0,
+            pos: 0.0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &NoiseConfig {
+        &self.config
+    }
+
+    /// White-noise sample period (s).
+    pub fn sample_period(&self) -> f64 {
+        self.h
+    }
+
+    /// Move forward to sample `k` (drawing every sample in between).
+    pub fn advance_to(&mut self, k: u64) -> Result<(), GyroError> {
+        if k < self.index {
+            return Err(NoiseError::Rewind {
+                current: self.index,
+                requested: k,
+            }
+            .into());
+        }
+        if k == self.index {
+            return Ok(());
+        }
+        for w in &mut self.white {
+            w.advance_to(k)?;
+        }
+        let kf = k / self.decimation;
+        for f in [&mut self.bias, &mut self.phase].into_iter().flatten() {
+            f.advance_to(kf)?;
+        }
+        self.index = k;
+        Ok(())
+    }
+
+    /// The values held on the current interval.
+    pub fn held(&self) -> Held {
+        let w = |i: usize| self.white[i].value();
+        Held {
+            force_z: [w(0), w(1), w(2), w(3)],
+            current: [w(4), w(5)],
+            bias: self.bias.as_ref().map_or(0.0, |f| f.value()),
+            phase: self.phase.as_ref().map_or(0.0, |f| f.value()),
+        }
+    }
+
+    /// Move to the next sample (the current interval is complete).
+    pub fn next(&mut self) -> Result<(), GyroError> {
+        self.advance_to(self.index + 1)?;
+        self.pos = 0.0;
+        Ok(())
+    }
+
+    /// Every source's state words, in a fixed order.
+    pub fn save(&self, out: &mut Vec<u64>) {
+        out.push(self.index);
+        out.push(self.pos.to_bits());
+        for w in &self.white {
+            w.save_state(out);
+        }
+        for f in [&self.bias, &self.phase].into_iter().flatten() {
+            f.save_state(out);
+        }
+    }
+
+    /// Words written by [`save`](Self::save).
+    pub fn state_len(&self) -> usize {
+        2 + self.white.iter().map(|w| w.state_len()).sum::<usize>()
+            + [&self.bias, &self.phase]
+                .into_iter()
+                .flatten()
+                .map(|f| f.state_len())
+                .sum::<usize>()
+    }
+
+    /// Restore what [`save`](Self::save) wrote (on a bank of the same configuration).
+    pub fn restore(&mut self, words: &[u64]) -> Result<(), GyroError> {
+        if words.len() != self.state_len() {
+            return Err(NoiseError::StateLength {
+                expected: self.state_len(),
+                got: words.len(),
+            }
+            .into());
+        }
+        let mut copy = self.clone();
+        copy.index = words[0];
+        copy.pos = f64::from_bits(words[1]);
+        if !(copy.pos.is_finite() && copy.pos >= 0.0 && copy.pos < copy.h) {
+            return Err(GyroError::parameter(
+                "noise interval position",
+                copy.pos,
+                "must lie in [0, sample period)",
+            ));
+        }
+        let mut at = 2;
+        for w in &mut copy.white {
+            let n = w.state_len();
+            w.restore_state(&words[at..at + n])?;
+            at += n;
+        }
+        for f in [&mut copy.bias, &mut copy.phase].into_iter().flatten() {
+            let n = f.state_len();
+            f.restore_state(&words[at..at + n])?;
+            at += n;
+        }
+        let kf = copy.index / copy.decimation;
+        let consistent = copy.white.iter().all(|w| w.index() == copy.index)
+            && [&copy.bias, &copy.phase]
+                .into_iter()
+                .flatten()
+                .all(|f| f.index() == kf);
+        if !consistent {
+            return Err(NoiseError::StateMismatch {
+                what: "sample index of a source",
+            }
+            .into());
+        }
+        *self = copy;
+        Ok(())
+    }
+}
+
+/// Scaling of the force deviates: `F = √(4 k_B T / h) L z` with `L Lᵀ = C` (2×2 Cholesky), so
+/// each part of `F` has covariance `4 k_B T C / h` — the interval average of a process of
+/// one-sided PSD matrix `8 k_B T C` (see the module docs). `None` if `C` is not positive
+/// definite (no thermal noise model for a device that does not dissipate).
+pub(crate) fn force_factor(c: &[[f64; 2]; 2], temperature: f64, h: f64) -> Option<[[f64; 2]; 2]> {
+    let l00 = c[0][0].sqrt();
+    if !(l00 > 0.0 && l00.is_finite()) {
+        return None;
+    }
+    let l10 = 0.5 * (c[1][0] + c[0][1]) / l00;
+    let d = c[1][1] - l10 * l10;
+    if !(d > 0.0 && d.is_finite()) {
+        return None;
+    }
+    let s = (4.0 * K_BOLTZMANN * temperature / h).sqrt();
+    Some([[s * l00, 0.0], [s * l10, s * d.sqrt()]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn deg_h(x: f64) -> f64 {
+        x.to_degrees() * 3600.0
+    }
+
+    #[test]
+    fn brownian_closed_form_is_the_papers_24_7() {
+        // Default device: 3.15 MHz, Q 6300, A_g 0.876, Rm 1082, 90 mV, 300 K.
+        let w = std::f64::consts::TAU * 3.15e6;
+        let s = brownian_rate_psd(300.0, 1082.0, w, 6300.0, 0.876, 0.09);
+        let ner = deg_h(s.sqrt());
+        // 24.605 deg/h/√Hz from the numbers; the paper rounds to 24.7 (0.4 %).
+        assert!((ner - 24.7).abs() / 24.7 < 0.005, "{ner}");
+    }
+
+    #[test]
+    fn default_current_noise_gives_the_papers_arw() {
+        let w = std::f64::consts::TAU * 3.15e6;
+        let sb = brownian_rate_psd(300.0, 1082.0, w, 6300.0, 0.876, 0.09);
+        // Scale factor of the default device (closed form, tested in `analysis`): 1.6192 nA/(deg/s).
+        let sf = 1.6192e-9_f64.to_degrees();
+        let si = current_noise_rate_psd(DEFAULT_SENSE_CURRENT_NOISE.powi(2), sf);
+        // One-sided white rate PSD S ↔ ARW N = √(S/2); (deg/h)/√Hz → deg/√h is /60.
+        let arw = deg_h(((sb + si) / 2.0).sqrt()) / 60.0;
+        // The default is rounded to four digits: 0.86 within 0.1 %.
+        assert!((arw - 0.86).abs() / 0.86 < 1e-3, "{arw}");
+    }
+
+    #[test]
+    fn force_factor_reproduces_the_damping_matrix() {
+        let c = [[3.0e-6, 0.4e-6], [0.4e-6, 2.0e-6]];
+        let (t, h) = (300.0, 1e-4);
+        let l = force_factor(&c, t, h).unwrap();
+        let s2 = 4.0 * K_BOLTZMANN * t / h;
+        for i in 0..2 {
+            for j in 0..2 {
+                let llt = l[i][0] * l[j][0] + l[i][1] * l[j][1];
+                // Cholesky of a 2×2 SPD matrix: a few roundings.
+                assert!((llt - s2 * c[i][j]).abs() <= 4.0 * f64::EPSILON * s2 * 3e-6);
+            }
+        }
+        assert!(force_factor(&[[1.0, 2.0], [2.0, 1.0]], t, h).is_none());
+        assert!(force_factor(&[[0.0, 0.0], [0.0, 1.0]], t, h).is_none());
+    }
+
+    #[test]
+    fn bank_is_chunking_invariant_and_restores() {
+        let cfg = NoiseConfig {
+            enabled: true,
+            seed: 42,
+            ..NoiseConfig::default()
+        };
+        let mut a = NoiseBank::new(cfg).unwrap();
+        let mut b = NoiseBank::new(cfg).unwrap();
+        for k in 1..=100 {
+            a.advance_to(k).unwrap();
+        }
+        b.advance_to(37).unwrap();
+        let mut saved = Vec::new();
+        b.save(&mut saved);
+        assert_eq!(saved.len(), b.state_len());
+        b.advance_to(100).unwrap();
+        assert_eq!(a.held(), b.held());
+        let mut c = NoiseBank::new(cfg).unwrap();
+        c.restore(&saved).unwrap();
+        c.advance_to(100).unwrap();
+        assert_eq!(a.held(), c.held());
+        assert!(a.advance_to(99).is_err());
+        assert!(c.restore(&saved[1..]).is_err());
+        let other = NoiseBank::new(NoiseConfig { seed: 43, ..cfg }).unwrap();
+        assert_ne!(other.held(), NoiseBank::new(cfg).unwrap().held());
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        for (name, cfg) in [
+            (
+                "sense_current_noise",
+                NoiseConfig {
+                    sense_current_noise: -1.0,
+                    ..NoiseConfig::default()
+                },
+            ),
+            (
+                "noise_sample_rate",
+                NoiseConfig {
+                    sample_rate_hz: 10.0,
+                    ..NoiseConfig::default()
+                },
+            ),
+            (
+                "seed",
+                NoiseConfig {
+                    seed: u64::MAX,
+                    ..NoiseConfig::default()
+                },
+            ),
+        ] {
+            let e = cfg.validate().unwrap_err().to_string();
+            assert!(e.contains(name), "{e}");
+        }
+    }
+}
