@@ -371,12 +371,21 @@ struct NoiseTerms {
 }
 
 impl StepModel {
-    /// This step's model with the noise of one grid interval: force and current envelopes,
-    /// bias, and the sense demodulation rotated by `φ_s + φ_n`.
-    fn with_noise(&self, held: &Held, scale_factor: f64, sense_phase: f64) -> StepModel {
-        let mut m = *self;
+    /// This step's model with the noise of one grid interval ([`noise_terms`](Self::noise_terms)).
+    fn with_noise(&self, held: &Held, scale_factor: f64) -> StepModel {
+        let (noise, electronics) = self.noise_terms(held, scale_factor);
+        StepModel {
+            noise,
+            electronics,
+            ..*self
+        }
+    }
+
+    /// The noise of one grid interval in model units (force and current envelopes, bias) and
+    /// the electronics with the sense demodulation rotated by `φ_s + φ_n`.
+    fn noise_terms(&self, held: &Held, scale_factor: f64) -> (NoiseTerms, Loop) {
         let (l, z) = (self.force_l, held.force_z);
-        m.noise = NoiseTerms {
+        let terms = NoiseTerms {
             force: [
                 C::new(l[0][0] * z[0], l[0][0] * z[1]),
                 C::new(
@@ -387,12 +396,15 @@ impl StepModel {
             current: C::new(held.current[0], held.current[1]),
             bias_current: held.bias * scale_factor,
         };
+        let mut e = self.electronics;
         if held.phase != 0.0 {
-            let (s, c) = (sense_phase + held.phase).sin_cos();
-            m.electronics.cos_ps = c;
-            m.electronics.sin_ps = s;
+            // cos(φ_s + φ_n), sin(φ_s + φ_n) by angle addition (the bank keeps sin, cos of φ_n).
+            let (sn, cn) = held.phase_sin_cos;
+            let (c, s) = (e.cos_ps, e.sin_ps);
+            e.cos_ps = c * cn - s * sn;
+            e.sin_ps = s * cn + c * sn;
         }
-        m
+        (terms, e)
     }
 
     #[inline]
@@ -426,6 +438,7 @@ impl StepModel {
         u: &Inputs,
         omega: f64,
         y: &[f64],
+        f: [C; 2],
     ) -> ([C; 2], [C; 2]) {
         let q = [
             C::new(y[idx::MECH], y[idx::MECH + 1]),
@@ -433,7 +446,6 @@ impl StepModel {
         ];
         let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
         let mut b = [[C::ZERO; 2]; 2];
-        let f = self.noise.force;
         let mut r = [
             C::new(mech.b[0] * u.drive_voltage, 0.0) + f[0],
             C::new(mech.b[1] * u.drive_voltage, 0.0) + f[1],
@@ -513,32 +525,31 @@ fn dot_c(a: [f64; 2], v: [C; 2]) -> C {
     v[0].scale(a[0]) + v[1].scale(a[1])
 }
 
-/// The envelope-fidelity ODE of one step.
+/// The envelope-fidelity ODE of one step with the noise of one grid interval (borrowing the
+/// step's model: a substep copies only the noise terms).
 #[derive(Debug, Clone, Copy)]
-struct EnvelopeOde(StepModel);
+struct EnvelopeOde<'a> {
+    m: &'a StepModel,
+    n: NoiseTerms,
+    e: Loop,
+}
 
-impl OdeSystem for EnvelopeOde {
+impl OdeSystem for EnvelopeOde<'_> {
     fn dim(&self) -> usize {
         ENVELOPE_DIM
     }
 
     fn rhs(&self, tau: f64, y: &[f64], dydt: &mut [f64]) {
-        let s = &self.0;
+        let (s, n, e) = (self.m, &self.n, &self.e);
         let u = s.inputs_at(tau);
         let mech = s.mech_at(&u);
         let theta = Loop::theta(y);
-        let omega = s.electronics.omega_at(y, theta);
-        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y);
+        let omega = e.omega_at(y, theta);
+        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force);
         let d = dot_c(mech.cd, vel);
-        let sv = dot_c(mech.cs, vel) + s.noise.current;
-        let (si, sq) = s.electronics.sense_rotate(sv.re, sv.im);
-        s.electronics.rhs_at(
-            y,
-            [d.re, d.im, si + s.noise.bias_current, sq],
-            theta,
-            omega,
-            dydt,
-        );
+        let sv = dot_c(mech.cs, vel) + n.current;
+        let (si, sq) = e.sense_rotate(sv.re, sv.im);
+        e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, omega, dydt);
         dydt[idx::MECH] = dq[0].re;
         dydt[idx::MECH + 1] = dq[0].im;
         dydt[idx::MECH + 2] = dq[1].re;
@@ -1032,14 +1043,14 @@ impl Gyro {
         saved: &mut Option<Cache>,
     ) -> Result<(), GyroError> {
         let Some(b) = bank else {
-            return self.segment(model, 0.0, h, h, y, saved);
+            let terms = (model.noise, model.electronics);
+            return self.segment(model, terms, 0.0, h, h, y, saved);
         };
         let hn = b.sample_period();
         // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
         // far below any step a user means.
         let tol = 1e-9 * hn;
         let sf = self.cal.scale_factor;
-        let ps = self.config.electronics.sense_phase_deg.to_radians();
         let mut tau0 = 0.0;
         loop {
             let to_end = hn - b.pos;
@@ -1053,8 +1064,8 @@ impl Gyro {
                 let hs = if b.pos == 0.0 { hn } else { to_end };
                 (tau0 + hs, hs, true)
             };
-            let m = model.with_noise(&b.held(), sf, ps);
-            self.segment(&m, tau0, tau1, hs, y, saved)?;
+            let terms = model.noise_terms(&b.held(), sf);
+            self.segment(model, terms, tau0, tau1, hs, y, saved)?;
             if completes {
                 b.next()?;
             } else {
@@ -1067,10 +1078,12 @@ impl Gyro {
         }
     }
 
-    /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` held.
+    /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` and the noise `terms` held.
+    #[allow(clippy::too_many_arguments)]
     fn segment(
         &mut self,
         model: &StepModel,
+        terms: (NoiseTerms, Loop),
         tau0: f64,
         tau1: f64,
         hs: f64,
@@ -1080,7 +1093,11 @@ impl Gyro {
         let mut tau = tau0;
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let sys = EnvelopeOde(*model);
+                let sys = EnvelopeOde {
+                    m: model,
+                    n: terms.0,
+                    e: terms.1,
+                };
                 if model.varying_mech || !self.exponential {
                     self.integrator
                         .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
@@ -1095,7 +1112,11 @@ impl Gyro {
                 }
             }
             Fidelity::Carrier => {
-                let sys = CarrierLoopOde(*model);
+                let sys = CarrierLoopOde(StepModel {
+                    noise: terms.0,
+                    electronics: terms.1,
+                    ..*model
+                });
                 self.integrator.integrate(&sys, &mut tau, y, tau1)?;
             }
         }
@@ -1115,6 +1136,7 @@ impl Gyro {
         saved: &mut Option<Cache>,
     ) -> Result<(), OdeError> {
         let amp_min = 0.5 * self.cal.drive_amplitude;
+        let time_varying = sys.m.d_inputs != ZERO_INPUTS;
         let p = &mut self.propagator;
         let locked = Loop::theta(y).abs() < 0.1 && y[idx::LPF].hypot(y[idx::LPF + 2]) > amp_min;
         let mut accepted = None;
@@ -1129,7 +1151,7 @@ impl Gyro {
             }
             loop {
                 if p.cache.h == hs {
-                    if let Attempt::Accepted(y1) = p.attempt(sys, t0, y) {
+                    if let Attempt::Accepted(y1) = p.attempt(sys, t0, y, time_varying) {
                         accepted = Some(y1);
                         break;
                     }
@@ -1190,15 +1212,15 @@ impl Gyro {
             return out;
         };
         if let Some(b) = &self.noise {
-            let ps = self.config.electronics.sense_phase_deg.to_radians();
-            model = model.with_noise(&b.held(), sf, ps);
+            model = model.with_noise(&b.held(), sf);
         }
         let omega = model.electronics.omega(y);
         out.drive_frequency = omega / TAU;
         out.frequency_split = model.mech.split_hz();
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let (vel, _) = model.envelope_velocity(&model.mech, &self.inputs, omega, y);
+                let (vel, _) =
+                    model.envelope_velocity(&model.mech, &self.inputs, omega, y, model.noise.force);
                 let (s, c) = self.phase_anchor.sin_cos();
                 let rot = C::new(c, s);
                 out.i_drive = (dot_c(model.mech.cd, vel) * rot).re;

@@ -198,6 +198,8 @@ pub(crate) struct Held {
     pub bias: f64,
     /// Demodulation phase jitter (rad).
     pub phase: f64,
+    /// `(sin φ_n, cos φ_n)`, computed when `φ_n` changes.
+    pub phase_sin_cos: (f64, f64),
 }
 
 /// The seeded sources of one gyro and the sample they are at.
@@ -213,6 +215,8 @@ pub(crate) struct NoiseBank {
     index: u64,
     /// Time elapsed in the current interval (s), in `[0, h)`.
     pub pos: f64,
+    /// `(sin, cos)` of the current phase jitter.
+    phase_sin_cos: (f64, f64),
 }
 
 impl From<NoiseError> for GyroError {
@@ -250,7 +254,7 @@ impl NoiseBank {
         let phase = (config.nco_phase_noise > 0.0)
             .then(|| FlickerNoise::new(config.nco_phase_noise, band, hf, seed, 7))
             .transpose()?;
-        Ok(NoiseBank {
+        let mut bank = NoiseBank {
             config,
             h,
             decimation,
@@ -259,7 +263,10 @@ impl NoiseBank {
             phase,
             index: 0,
             pos: 0.0,
-        })
+            phase_sin_cos: (0.0, 1.0),
+        };
+        bank.update_phase_trig();
+        Ok(bank)
     }
 
     /// The configuration.
@@ -288,11 +295,28 @@ impl NoiseBank {
             w.advance_to(k)?;
         }
         let kf = k / self.decimation;
-        for f in [&mut self.bias, &mut self.phase].into_iter().flatten() {
-            f.advance_to(kf)?;
+        if let Some(b) = &mut self.bias {
+            b.advance_to(kf)?;
         }
+        let moved = match &mut self.phase {
+            Some(p) if p.index() != kf => {
+                p.advance_to(kf)?;
+                true
+            }
+            _ => false,
+        };
         self.index = k;
+        if moved {
+            self.update_phase_trig();
+        }
         Ok(())
+    }
+
+    fn update_phase_trig(&mut self) {
+        self.phase_sin_cos = self
+            .phase
+            .as_ref()
+            .map_or((0.0, 1.0), |p| p.value().sin_cos());
     }
 
     /// The values held on the current interval.
@@ -303,6 +327,7 @@ impl NoiseBank {
             current: [w(4), w(5)],
             bias: self.bias.as_ref().map_or(0.0, |f| f.value()),
             phase: self.phase.as_ref().map_or(0.0, |f| f.value()),
+            phase_sin_cos: self.phase_sin_cos,
         }
     }
 
@@ -377,6 +402,7 @@ impl NoiseBank {
             }
             .into());
         }
+        copy.update_phase_trig();
         *self = copy;
         Ok(())
     }

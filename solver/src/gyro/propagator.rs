@@ -322,11 +322,24 @@ impl Propagator {
     }
 
     /// One exponential substep `[τ₀, τ₀ + h]` with the cached matrices (which must be for `h`).
-    pub(crate) fn attempt<S: OdeSystem>(&self, sys: &S, tau0: f64, y0: &[f64; N]) -> Attempt {
+    ///
+    /// `time_varying = false` promises that `f` does not depend on `τ` over the step (inputs
+    /// held): then `f_h = f₀` and one evaluation is saved.
+    pub(crate) fn attempt<S: OdeSystem>(
+        &self,
+        sys: &S,
+        tau0: f64,
+        y0: &[f64; N],
+        time_varying: bool,
+    ) -> Attempt {
         let c = &self.cache;
         let h = c.h;
         let f0 = Self::eval(sys, tau0, y0);
-        let fh = Self::eval(sys, tau0 + h, y0);
+        let fh = if time_varying {
+            Self::eval(sys, tau0 + h, y0)
+        } else {
+            f0
+        };
         let df: [f64; N] = std::array::from_fn(|i| fh[i] - f0[i]);
         let a1 = matvec(&c.p1, &f0);
         let a2 = matvec(&c.p2, &df);
