@@ -10,11 +10,14 @@
 //! `eigengyro run`) overrides any parameter, the demo's own defaults
 //! ([`DEFAULT_SETTINGS`]) included.
 //!
-//! **Noise.** Issue 7 gives the gyro a noise model behind a Boolean parameter
-//! ([`NOISE_PARAMETER`], `EigenGyro.noise`). The demo is meant to run with it on:
-//! when the FMU declares it, the demo sets it to `true` unless `--set` says
-//! otherwise. Today's FMU has no noise source, so the run is noise-free and the
-//! summary says so.
+//! **Noise.** The gyro's noise model (Brownian force, sense-amplifier current noise,
+//! flicker bias, demodulation phase noise; `EigenGyro.noise`, [`NOISE_PARAMETER`]) is on in
+//! the demo: when the FMU declares the switch, the demo sets it to `true` unless `--set`
+//! says otherwise (`--set EigenGyro.noise=false` for the noise-free run; an FMU without
+//! the switch runs noise-free and the summary says so). With noise the error has, besides
+//! the delay term below, the white rate noise of the 250 Hz channel (0.86 deg/√h ARW is
+//! a one-sided 73 deg/h/√Hz: about 0.4 deg/s RMS through the channel's ≈ 390 Hz noise
+//! bandwidth and the 1 kHz filter) and a slowly wandering bias (125 deg/h instability).
 //!
 //! **Outputs** in `--out` (default `target/demo`): `lane_change.csv` (time, true yaw
 //! rate, estimate, error, lateral acceleration, road-wheel angle, quadrature; angles

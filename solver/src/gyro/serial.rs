@@ -35,6 +35,8 @@ pub(crate) struct Writer {
 }
 
 impl Writer {
+    // Not inlined, like `Reader::take`: `serialize` appends hundreds of fields in a row.
+    #[inline(never)]
     pub fn f64(&mut self, v: f64) {
         self.buf.extend_from_slice(&v.to_bits().to_le_bytes());
     }
@@ -43,12 +45,15 @@ impl Writer {
             self.f64(x);
         }
     }
+    #[inline(never)]
     pub fn u64(&mut self, v: u64) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    #[inline(never)]
     pub fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    #[inline(never)]
     pub fn u8(&mut self, v: u8) {
         self.buf.push(v);
     }
@@ -120,6 +125,10 @@ impl<'a> Reader<'a> {
         })
     }
 
+    // Not inlined: `deserialize` reads hundreds of fields in a row, and inlined, the chain
+    // of position updates is a dependency chain deep enough to overflow rustc's stack in
+    // LLVM's scalar evolution under LTO (seen with rustc 1.95). Nothing here is hot.
+    #[inline(never)]
     fn take<const K: usize>(&mut self) -> Result<[u8; K], GyroError> {
         let end = self.pos + K;
         if end > self.bytes.len() {

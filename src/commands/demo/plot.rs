@@ -1,5 +1,7 @@
 //! The demo's figure: a PNG with two panels over time, the true yaw rate against the
-//! gyro's estimate (deg/s), and their difference (deg/s).
+//! gyro's estimate (deg/s), and their difference (deg/s). With noise on the raw estimate is
+//! a band of white rate noise, so each panel also shows its centred 10 ms moving average
+//! ([`MEAN_WINDOW`]), which follows the truth visibly.
 //!
 //! Drawn with `plotters`' bitmap backend. Text goes through its pure-Rust `ab_glyph`
 //! rasterizer with DejaVu Sans embedded in the binary, so no system font library
@@ -20,8 +22,37 @@ const FONT: &str = "sans-serif";
 const TRUTH: RGBColor = RGBColor(120, 170, 230);
 /// The gyro's estimate.
 const ESTIMATE: RGBColor = RGBColor(200, 30, 30);
+/// The raw estimate under the averaged one.
+const ESTIMATE_RAW: RGBColor = RGBColor(240, 170, 170);
 /// The error.
 const ERROR: RGBColor = RGBColor(40, 40, 40);
+/// The raw error under the averaged one.
+const ERROR_RAW: RGBColor = RGBColor(190, 190, 190);
+
+/// Width of the centred moving average drawn over the raw series (s).
+pub const MEAN_WINDOW: f64 = 0.01;
+
+/// Centred moving average of `y` over `window` seconds (prefix sums; shorter windows at the
+/// ends).
+fn moving_mean(time: &[f64], y: &[f64], window: f64) -> Vec<f64> {
+    let mut prefix = Vec::with_capacity(y.len() + 1);
+    prefix.push(0.0);
+    for v in y {
+        prefix.push(prefix[prefix.len() - 1] + v);
+    }
+    let (mut lo, mut hi) = (0usize, 0usize);
+    time.iter()
+        .map(|&t| {
+            while lo < time.len() && time[lo] < t - 0.5 * window {
+                lo += 1;
+            }
+            while hi < time.len() && time[hi] <= t + 0.5 * window {
+                hi += 1;
+            }
+            (prefix[hi] - prefix[lo]) / (hi - lo).max(1) as f64
+        })
+        .collect()
+}
 
 /// Errors of [`draw`].
 #[derive(Debug, thiserror::Error)]
@@ -121,17 +152,23 @@ pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError
     let points =
         |y: &[f64]| -> Vec<(f64, f64)> { s.time.iter().copied().zip(y.iter().copied()).collect() };
     chart
+        .draw_series(LineSeries::new(
+            points(s.estimate),
+            ESTIMATE_RAW.stroke_width(1),
+        ))
+        .map_err(|e| fail(&e))?
+        .label("gyro estimate (EigenGyro.rate_estimate)")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ESTIMATE_RAW.stroke_width(3)));
+    chart
         .draw_series(LineSeries::new(points(s.truth), TRUTH.stroke_width(6)))
         .map_err(|e| fail(&e))?
         .label("true yaw rate (VehicleYaw.yaw_rate)")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], TRUTH.stroke_width(6)));
+    let mean = moving_mean(s.time, s.estimate, MEAN_WINDOW);
     chart
-        .draw_series(LineSeries::new(
-            points(s.estimate),
-            ESTIMATE.stroke_width(2),
-        ))
+        .draw_series(LineSeries::new(points(&mean), ESTIMATE.stroke_width(2)))
         .map_err(|e| fail(&e))?
-        .label("gyro estimate (EigenGyro.rate_estimate)")
+        .label("gyro estimate, 10 ms moving average")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ESTIMATE.stroke_width(2)));
     chart
         .configure_series_labels()
@@ -160,9 +197,15 @@ pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError
         .draw()
         .map_err(|e| fail(&e))?;
     chart
-        .draw_series(LineSeries::new(points(s.error), ERROR.stroke_width(2)))
+        .draw_series(LineSeries::new(points(s.error), ERROR_RAW.stroke_width(1)))
         .map_err(|e| fail(&e))?
         .label("estimate − truth")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ERROR_RAW.stroke_width(3)));
+    let mean = moving_mean(s.time, s.error, MEAN_WINDOW);
+    chart
+        .draw_series(LineSeries::new(points(&mean), ERROR.stroke_width(2)))
+        .map_err(|e| fail(&e))?
+        .label("10 ms moving average")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ERROR.stroke_width(2)));
     chart
         .configure_series_labels()
@@ -179,6 +222,19 @@ pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn moving_mean_is_a_centred_boxcar() {
+        let t: Vec<f64> = (0..11).map(|k| k as f64).collect();
+        let y: Vec<f64> = t.iter().map(|x| 2.0 * x).collect();
+        // Window 2 s: a linear function is its own centred mean away from the ends.
+        let m = moving_mean(&t, &y, 2.0);
+        for k in 1..10 {
+            assert!((m[k] - y[k]).abs() < 1e-12, "{k}: {}", m[k]);
+        }
+        // At the ends the window is cut: mean of y[0], y[1].
+        assert!((m[0] - 1.0).abs() < 1e-12);
+    }
 
     #[test]
     fn ranges_have_a_margin_and_survive_flat_data() {
