@@ -130,8 +130,9 @@ def test_scale_factor_and_bandwidth_as_designed():
         shutil.rmtree(unzipdir, ignore_errors=True)
 
 
+@pytest.mark.parametrize("noise", [False, True])
 @pytest.mark.parametrize("fidelity", [1, 2])
-def test_fmu2slave_state_rollback_replays_bit_identically(fidelity):
+def test_fmu2slave_state_rollback_replays_bit_identically(fidelity, noise):
     md = read_model_description(str(FMU))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzipdir = extract(str(FMU))
@@ -142,6 +143,7 @@ def test_fmu2slave_state_rollback_replays_bit_identically(fidelity):
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.setInteger([vr["fidelity"]], [fidelity])
+        fmu.setBoolean([vr["noise"]], [noise])
         fmu.exitInitializationMode()
         h = 1e-4
         outs = [vr["rate_estimate"], vr["quadrature_estimate"], vr["i_drive"], vr["drive_frequency"]]
@@ -173,3 +175,31 @@ def test_fmu2slave_state_rollback_replays_bit_identically(fidelity):
         fmu.freeInstance()
     finally:
         shutil.rmtree(unzipdir, ignore_errors=True)
+
+
+def noisy_run(seed, noise=True, stop=0.2):
+    return simulate_fmu(
+        str(FMU),
+        stop_time=stop,
+        output_interval=1e-4,
+        start_values={"noise": noise, "seed": seed},
+        output=["rate_estimate"],
+    )["rate_estimate"]
+
+
+def test_noise_is_seeded_and_has_the_designed_level():
+    a, b, c = noisy_run(3), noisy_run(3), noisy_run(4)
+    quiet = noisy_run(3, noise=False)
+    assert np.array_equal(a, b), "the same seed must give the same output bit for bit"
+    assert not np.array_equal(a, c)
+    assert np.max(np.abs(quiet)) < 1e-9
+    # White rate noise through the channel: sense-amplifier noise (one-sided 68.7 (deg/h)/rtHz)
+    # through the 1 kHz Butterworth and the 10 kHz hold (noise bandwidth 1.080 kHz) and
+    # Brownian noise (24.6) through the 250 Hz rate pole as well (0.325 kHz): 0.639 deg/s RMS. The
+    # ~0.2 s run has ~400 independent samples at the filters' correlation time, so the RMS is
+    # good to ~4 %; allow four of those. The flicker bias is nearly constant over 0.2 s: the
+    # mean is removed.
+    for x in (a, c):
+        x = x[100:] / DPS
+        rms = float(np.std(x))
+        assert abs(rms / 0.639 - 1.0) < 0.15, rms
