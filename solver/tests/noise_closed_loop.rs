@@ -312,8 +312,7 @@ fn the_saved_state_carries_the_generator() {
 
 /// The carrier fidelity driven by the same noise realization (modulated onto the NCO
 /// phase) gives the same noise response as the envelope: the noise part of the outputs
-/// (noisy minus noiseless run) agrees to a few per cent of its own size, far below the
-/// noise's run-to-run spread.
+/// (noisy minus noiseless run) agrees to 1e-3 of its own size (measured 2e-4).
 #[test]
 fn carrier_and_envelope_see_the_same_noise() {
     let span: f64 = 3e-3;
@@ -371,6 +370,9 @@ fn carrier_and_envelope_see_the_same_noise() {
             .collect();
         let (scale, err) = (rms(&env, k), rms(&diff, 0));
         assert!(scale > 1e-3, "noise part {scale:e} rad/s");
-        assert!(err < 0.03 * scale, "channel {k}: {err:e} vs {scale:e}");
+        eprintln!("channel {k}: noise part {scale:.3e} rad/s RMS, fidelities differ by {:.2} % of it", 100.0 * err / scale);
+        // The fidelities agree to ~2e-5 of the 1 rad/s full scale on noiseless scenarios
+        // (crosscheck); on a noise part of ~0.1 rad/s that is ~2e-4 of it: allow 1e-3.
+        assert!(err < 1e-3 * scale, "channel {k}: {err:e} vs {scale:e}");
     }
 }
