@@ -370,7 +370,10 @@ fn carrier_and_envelope_see_the_same_noise() {
             .collect();
         let (scale, err) = (rms(&env, k), rms(&diff, 0));
         assert!(scale > 1e-3, "noise part {scale:e} rad/s");
-        eprintln!("channel {k}: noise part {scale:.3e} rad/s RMS, fidelities differ by {:.2} % of it", 100.0 * err / scale);
+        eprintln!(
+            "channel {k}: noise part {scale:.3e} rad/s RMS, fidelities differ by {:.2} % of it",
+            100.0 * err / scale
+        );
         // The fidelities agree to ~2e-5 of the 1 rad/s full scale on noiseless scenarios
         // (crosscheck); on a noise part of ~0.1 rad/s that is ~2e-4 of it: allow 1e-3.
         assert!(err < 1e-3 * scale, "channel {k}: {err:e} vs {scale:e}");

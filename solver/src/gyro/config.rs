@@ -28,7 +28,7 @@ pub enum Kind {
     Real,
     /// `true`/`false` (1/0).
     Boolean,
-    /// A whole number.
+    /// A whole number in `[0, 2⁵³]` (counts and seeds; exact as an `f64`).
     Integer,
     /// One of the named items (value = 0-based index).
     Enumeration(&'static [&'static str]),
@@ -297,8 +297,8 @@ pub const PARAMETERS: &[Parameter] = &[
         unit: "",
         description: "seed of every noise source (the same seed gives the same output bit for bit)",
         get: |c| c.gyro.noise.seed as f64,
-        // Whole and non-negative by `check`; `NoiseConfig::validate` bounds it.
-        set: |c, v| c.gyro.noise.seed = if v >= 0.0 { v as u64 } else { u64::MAX },
+        // Whole and in [0, 2^53] by `check`, so the conversion is exact.
+        set: |c, v| c.gyro.noise.seed = v as u64,
     },
     boolean!(
         "brownian_noise",
@@ -357,8 +357,10 @@ impl Parameter {
         match self.kind {
             Kind::Real if !v.is_finite() => bad("must be finite"),
             Kind::Boolean if v != 0.0 && v != 1.0 => bad("must be a Boolean (0 or 1)"),
-            Kind::Integer if !(v.is_finite() && v.fract() == 0.0 && v.abs() < 2f64.powi(53)) => {
-                bad("must be a whole number")
+            Kind::Integer
+                if !(v.is_finite() && v.fract() == 0.0 && (0.0..=2f64.powi(53)).contains(&v)) =>
+            {
+                bad("must be a whole number in [0, 2^53]")
             }
             Kind::Enumeration(items)
                 if !(v.fract() == 0.0 && v >= 0.0 && (v as usize) < items.len()) =>
