@@ -190,6 +190,7 @@ impl<M: FmuModel> Component<M> {
 }
 
 /// The component behind `c`, if `c` is a live instance of model `M`.
+#[inline(always)]
 unsafe fn component<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Component<M>> {
     if c.is_null() || !c.cast::<Component<M>>().is_aligned() {
         return None;
@@ -214,6 +215,13 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// The guard around every instance function: pointer and tag check, `catch_unwind`,
 /// error to status mapping, logging.
+///
+/// Inlined into every export, so the closure's body and the model's getters or setters
+/// compile into one function per export. The error becomes its status (and its message)
+/// inside the `catch_unwind`, which therefore carries a one-byte status instead of a
+/// `Result` as large as [`FmiError`]; everything that only runs on failure (a caught
+/// panic, messages to forward) is out of line.
+#[inline(always)]
 pub unsafe fn with_instance<M: FmuModel>(
     c: fmi2Component,
     f: impl FnOnce(&mut Component<M>) -> Result<(), FmiError>,
@@ -223,25 +231,56 @@ pub unsafe fn with_instance<M: FmuModel>(
         return fmi2Status::fmi2Error;
     };
     let raw: *mut Component<M> = comp;
-    // SAFETY: `raw` is our live component; the closure's borrow ends before the next.
-    let result = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *raw })));
-    // SAFETY: as above.
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `raw` is our live component; this borrow ends with the closure.
+        let comp = unsafe { &mut *raw };
+        match f(comp) {
+            Ok(()) => Status::Ok,
+            Err(e) => comp.inst.fail(e),
+        }
+    }));
+    // SAFETY: as above; the closure's borrow has ended.
     let comp = unsafe { &mut *raw };
     let status = match result {
-        Ok(Ok(())) => Status::Ok,
-        Ok(Err(e)) => comp.inst.fail(e),
-        Err(payload) => {
-            comp.inst
-                .fatal(format!("internal error (panic): {}", panic_text(&*payload)));
-            Status::Fatal
-        }
+        Ok(s) => s,
+        Err(payload) => panicked(comp, payload),
     };
-    if catch_unwind(AssertUnwindSafe(|| comp.flush())).is_err() {
+    if comp.inst.has_messages() && !flush_caught(comp) {
         return fmi2Status::fmi2Fatal;
     }
     status.into()
 }
 
+/// A panic caught at the boundary: the instance becomes `Fatal`, with the panic's text.
+#[cold]
+#[inline(never)]
+fn panicked<M: FmuModel>(
+    comp: &mut Component<M>,
+    payload: Box<dyn std::any::Any + Send>,
+) -> Status {
+    comp.inst
+        .fatal(format!("internal error (panic): {}", panic_text(&*payload)));
+    Status::Fatal
+}
+
+/// Forward the queued messages to the logger; `false` if that panicked.
+#[cold]
+#[inline(never)]
+fn flush_caught<M: FmuModel>(comp: &mut Component<M>) -> bool {
+    catch_unwind(AssertUnwindSafe(|| comp.flush())).is_ok()
+}
+
+/// The error of a NULL array with a non-zero length (out of line: never on the hot path).
+#[cold]
+#[inline(never)]
+fn null_array(what: &str, n: usize, f: Function) -> FmiError {
+    FmiError::InvalidArgument {
+        function: f.name(),
+        message: format!("{what} is NULL but its length is {n}"),
+    }
+}
+
+#[inline]
 unsafe fn slice<'a, T>(
     p: *const T,
     n: usize,
@@ -251,16 +290,14 @@ unsafe fn slice<'a, T>(
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
-        Err(FmiError::InvalidArgument {
-            function: f.name(),
-            message: format!("{what} is NULL but its length is {n}"),
-        })
+        Err(null_array(what, n, f))
     } else {
         // SAFETY: non-null, the caller promises `n` elements.
         Ok(unsafe { std::slice::from_raw_parts(p, n) })
     }
 }
 
+#[inline]
 unsafe fn slice_mut<'a, T>(
     p: *mut T,
     n: usize,
@@ -270,10 +307,7 @@ unsafe fn slice_mut<'a, T>(
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
-        Err(FmiError::InvalidArgument {
-            function: f.name(),
-            message: format!("{what} is NULL but its length is {n}"),
-        })
+        Err(null_array(what, n, f))
     } else {
         // SAFETY: non-null, the caller promises `n` writable elements.
         Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })

@@ -36,6 +36,10 @@ use crate::variable::{Access, Kind};
 /// Up to this many values per set call are handled without allocation.
 const SMALL_SET: usize = 16;
 
+/// Slack of the `fmi2DoStep` time checks, relative to `max(1, |t|)`: 1000 ulps, tolerant
+/// of floating sums of step sizes.
+const STEP_SLACK: f64 = 1e3 * f64::EPSILON;
+
 /// The states of an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[repr(u8)]
@@ -644,12 +648,19 @@ impl<M: FmuModel> Instance<M> {
         self.resource_dir.as_deref()
     }
 
+    /// Whether messages are queued for the logger.
+    #[inline]
+    pub fn has_messages(&self) -> bool {
+        !self.messages.is_empty()
+    }
+
     /// Take the messages queued for the logger.
     pub fn take_messages(&mut self) -> Vec<LogMessage> {
         std::mem::take(&mut self.messages)
     }
 
     /// Whether debug messages of `category` are wanted.
+    #[inline]
     pub fn category_enabled(&self, category: &str) -> bool {
         self.logging.on
             && self
@@ -658,7 +669,18 @@ impl<M: FmuModel> Instance<M> {
                 .is_some_and(|i| self.logging.enabled[i])
     }
 
+    /// Queue the `logCalls` message `text()` if that category is on. Inlined: with
+    /// logging off (the usual production setting) this is one test of a flag.
+    #[inline]
     fn log_call(&mut self, text: impl FnOnce() -> String) {
+        if self.logging.on {
+            self.log_call_slow(text);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_call_slow(&mut self, text: impl FnOnce() -> String) {
         if self.category_enabled("logCalls") {
             self.messages.push(LogMessage {
                 status: Status::Ok,
@@ -670,6 +692,8 @@ impl<M: FmuModel> Instance<M> {
 
     /// Record a failure: queue its message, move to `Error` (or `StepFailed` for a
     /// discarded step), and return its status.
+    #[cold]
+    #[inline(never)]
     pub fn fail(&mut self, e: FmiError) -> Status {
         let status = e.status();
         let category = match status {
@@ -706,14 +730,12 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Check that `f` may be called now.
+    #[inline]
     pub fn guard(&self, f: Function) -> Result<(), FmiError> {
         if f.allowed().contains(self.clock.state) {
             Ok(())
         } else {
-            Err(FmiError::NotAllowed {
-                function: f.name(),
-                state: self.clock.state,
-            })
+            Err(not_allowed(f, self.clock.state))
         }
     }
 
@@ -878,17 +900,16 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    #[inline]
     fn lookup(&self, f: Function, access: Access, vr: u32) -> Result<usize, FmiError> {
-        self.table
-            .lookup(access, vr)
-            .ok_or(FmiError::UnknownValueReference {
-                function: f.name(),
-                vr,
-                access,
-            })
+        match self.table.lookup(access, vr) {
+            Some(i) => Ok(i),
+            None => Err(unknown_vr(f, access, vr)),
+        }
     }
 
     /// `fmi2GetReal`.
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
         let f = Function::GetReal;
         self.guard(f)?;
@@ -948,6 +969,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Whether variable `i` may be set in the current state.
+    #[inline]
     fn check_settable(&self, f: Function, i: usize) -> Result<(), FmiError> {
         let v = &self.table.variables()[i];
         let state = self.clock.state;
@@ -963,82 +985,87 @@ impl<M: FmuModel> Instance<M> {
         if ok {
             Ok(())
         } else {
-            Err(FmiError::NotSettable {
-                function: f.name(),
-                name: v.name,
-                causality: v.causality,
-                variability: v.variability,
-                state,
-            })
+            Err(not_settable(f, v.name, v.causality, v.variability, state))
         }
     }
 
+    /// Everything the table can check about `x` for the Real variable `vr`: its position
+    /// in the table, settable now, finite, within `[min, max]`.
+    #[inline(always)]
+    fn check_real(&self, f: Function, vr: u32, x: f64) -> Result<usize, FmiError> {
+        let i = self.lookup(f, Access::Real, vr)?;
+        self.check_settable(f, i)?;
+        let v = &self.table.variables()[i];
+        if let Kind::Real(r) = &v.kind {
+            if !x.is_finite() {
+                return Err(non_finite(f, v.name, x));
+            }
+            if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
+                return Err(real_out_of_range(f, v.name, x, r.min, r.max));
+            }
+        }
+        Ok(i)
+    }
+
     /// `fmi2SetReal`: all values or none (see the module docs).
+    ///
+    /// Two passes: the first checks every value (nothing is stored: a lookup is an index
+    /// into a table), the second applies them, keeping the value each setter replaces so
+    /// that a failing setter can have the earlier ones restored. A single value (the usual
+    /// call) has nothing earlier to restore and needs no buffer at all.
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         let f = Function::SetReal;
         self.guard(f)?;
         check_len(f, vrs.len(), values.len())?;
-        // Indices and old values on the stack for the usual few values, no allocation.
-        let (mut idx_stack, mut old_stack) = ([0usize; SMALL_SET], [0.0f64; SMALL_SET]);
-        let (mut idx_heap, mut old_heap) = (Vec::new(), Vec::new());
-        let (idx_buf, old): (&mut [usize], &mut [f64]) = if vrs.len() <= SMALL_SET {
-            (&mut idx_stack[..vrs.len()], &mut old_stack[..vrs.len()])
-        } else {
-            idx_heap.resize(vrs.len(), 0);
-            old_heap.resize(vrs.len(), 0.0);
-            (&mut idx_heap[..], &mut old_heap[..])
-        };
-        let mut count = 0;
-        for (vr, &x) in vrs.iter().zip(values) {
-            let i = self.lookup(f, Access::Real, *vr)?;
-            self.check_settable(f, i)?;
-            let v = &self.table.variables()[i];
-            let Kind::Real(r) = &v.kind else { continue };
-            if !x.is_finite() {
-                return Err(FmiError::NonFinite {
-                    function: f.name(),
-                    name: v.name,
-                    value: x,
-                });
-            }
-            if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
-                return Err(FmiError::OutOfRange {
-                    function: f.name(),
-                    name: v.name,
-                    value: x.to_string(),
-                    min: r.min.map_or("-inf".into(), |m| m.to_string()),
-                    max: r.max.map_or("inf".into(), |m| m.to_string()),
-                });
-            }
-            idx_buf[count] = i;
-            count += 1;
-        }
-        let idx = &idx_buf[..count];
         let vars = self.table.variables();
-        for (o, &i) in old.iter_mut().zip(idx) {
-            *o = match &vars[i].kind {
-                Kind::Real(r) => (r.get)(&self.model),
-                _ => 0.0,
-            };
+        if let ([vr], [x]) = (vrs, values) {
+            let i = self.check_real(f, *vr, *x)?;
+            if let Kind::Real(r) = &vars[i].kind {
+                if let Some(set) = r.set {
+                    set(&mut self.model, *x).map_err(|error| model_error(f, error))?;
+                    if let Some(d) = r.set_derivative {
+                        d(&mut self.model, 0.0);
+                    }
+                }
+            }
+            return Ok(());
         }
-        for (k, (&i, &x)) in idx.iter().zip(values).enumerate() {
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.check_real(f, vr, x)?;
+        }
+        // Old values on the stack for the usual few values, no allocation.
+        let mut old_stack = [0.0f64; SMALL_SET];
+        let mut old_heap = Vec::new();
+        let old: &mut [f64] = if vrs.len() <= SMALL_SET {
+            &mut old_stack[..vrs.len()]
+        } else {
+            old_heap.resize(vrs.len(), 0.0);
+            &mut old_heap[..]
+        };
+        for (k, (&vr, &x)) in vrs.iter().zip(values).enumerate() {
+            // Found: the first pass checked every value reference.
+            let Some(i) = self.table.lookup(Access::Real, vr) else {
+                continue;
+            };
             let Kind::Real(r) = &vars[i].kind else {
                 continue;
             };
             let Some(set) = r.set else { continue };
+            old[k] = (r.get)(&self.model);
             if let Err(error) = set(&mut self.model, x) {
                 for j in (0..k).rev() {
-                    if let Kind::Real(rj) = &vars[idx[j]].kind {
+                    let Some(i) = self.table.lookup(Access::Real, vrs[j]) else {
+                        continue;
+                    };
+                    if let Kind::Real(rj) = &vars[i].kind {
                         if let Some(sj) = rj.set {
                             // Restoring a value the setter accepted before cannot fail.
                             let _ = sj(&mut self.model, old[j]);
                         }
                     }
                 }
-                return Err(FmiError::Model {
-                    function: f.name(),
-                    error,
-                });
+                return Err(model_error(f, error));
             }
             if let Some(d) = r.set_derivative {
                 d(&mut self.model, 0.0);
@@ -1258,12 +1285,44 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// `fmi2DoStep`.
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
         let f = Function::DoStep;
         self.guard(f)?;
         self.log_call(|| {
             format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
         });
+        // The conditions of `step_arguments` in one expression; only a rejected step pays
+        // for finding out which one failed.
+        let now = self.clock.time;
+        let end = t + h;
+        let accepted = t.is_finite()
+            && h.is_finite()
+            && h > 0.0
+            && (t - now).abs() <= STEP_SLACK * now.abs().max(1.0)
+            && self
+                .clock
+                .stop_time
+                .is_none_or(|stop| end <= stop + STEP_SLACK * stop.abs().max(1.0));
+        if !accepted {
+            self.step_arguments(t, h)?;
+        }
+        match self.model_log_call(|m, log| m.do_step(t, h, log)) {
+            Ok(()) => {
+                self.clock.time = end;
+                self.clock.last_successful_time = end;
+                Ok(())
+            }
+            Err(error) => Err(self.step_failed(error)),
+        }
+    }
+
+    /// The arguments of `fmi2DoStep(t, h)` one by one (see the module docs), with the
+    /// error of the first that fails.
+    #[cold]
+    #[inline(never)]
+    fn step_arguments(&self, t: f64, h: f64) -> Result<(), FmiError> {
+        let f = Function::DoStep;
         if !t.is_finite() {
             return Err(FmiError::NonFinite {
                 function: f.name(),
@@ -1279,8 +1338,7 @@ impl<M: FmuModel> Instance<M> {
         }
         let now = self.clock.time;
         let diff = t - now;
-        // Tolerant of sums of step sizes: 1000 ulps of the larger of 1 and |t|.
-        if diff.abs() > 1e3 * f64::EPSILON * now.abs().max(1.0) {
+        if diff.abs() > STEP_SLACK * now.abs().max(1.0) {
             return Err(FmiError::Discontinuity {
                 expected: now,
                 got: t,
@@ -1289,30 +1347,26 @@ impl<M: FmuModel> Instance<M> {
         }
         let end = t + h;
         if let Some(stop) = self.clock.stop_time {
-            if end > stop + 1e3 * f64::EPSILON * stop.abs().max(1.0) {
+            if end > stop + STEP_SLACK * stop.abs().max(1.0) {
                 return Err(FmiError::InvalidArgument {
                     function: f.name(),
                     message: format!("step to t = {end} goes beyond the stop time {stop}"),
                 });
             }
         }
-        match self.model_log_call(|m, log| m.do_step(t, h, log)) {
-            Ok(()) => {
-                self.clock.time = end;
-                self.clock.last_successful_time = end;
-                Ok(())
-            }
-            Err(error) => {
-                if let ModelError::StepFailed { reached, .. } = &error {
-                    self.clock.time = *reached;
-                    self.clock.last_successful_time = *reached;
-                }
-                Err(FmiError::Model {
-                    function: f.name(),
-                    error,
-                })
-            }
+        Ok(())
+    }
+
+    /// A step the model could not complete: a discarded step still moved the clock to
+    /// the time it reached.
+    #[cold]
+    #[inline(never)]
+    fn step_failed(&mut self, error: ModelError) -> FmiError {
+        if let ModelError::StepFailed { reached, .. } = &error {
+            self.clock.time = *reached;
+            self.clock.last_successful_time = *reached;
         }
+        model_error(Function::DoStep, error)
     }
 
     /// `fmi2GetStatus`: no asynchronous steps, so no kind has a status.
@@ -1526,14 +1580,98 @@ fn checksum(header: &[u8], payload: &[u8]) -> u64 {
     fnv1a_64(&all)
 }
 
+#[inline]
 fn check_len(f: Function, nvr: usize, nvalues: usize) -> Result<(), FmiError> {
     if nvr == nvalues {
         Ok(())
     } else {
-        Err(FmiError::InvalidArgument {
-            function: f.name(),
-            message: format!("{nvr} value references but {nvalues} values"),
-        })
+        Err(length_mismatch(f, nvr, nvalues))
+    }
+}
+
+// The errors of the hot paths (get, set, step) are built out of line, so that those paths
+// stay small enough to inline and never touch an error's storage when the call succeeds.
+
+#[cold]
+#[inline(never)]
+fn not_settable(
+    f: Function,
+    name: &'static str,
+    causality: Causality,
+    variability: Variability,
+    state: FmiState,
+) -> FmiError {
+    FmiError::NotSettable {
+        function: f.name(),
+        name,
+        causality,
+        variability,
+        state,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite(f: Function, name: &'static str, value: f64) -> FmiError {
+    FmiError::NonFinite {
+        function: f.name(),
+        name,
+        value,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn real_out_of_range(
+    f: Function,
+    name: &'static str,
+    x: f64,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> FmiError {
+    FmiError::OutOfRange {
+        function: f.name(),
+        name,
+        value: x.to_string(),
+        min: min.map_or("-inf".into(), |m| m.to_string()),
+        max: max.map_or("inf".into(), |m| m.to_string()),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn model_error(f: Function, error: ModelError) -> FmiError {
+    FmiError::Model {
+        function: f.name(),
+        error,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn length_mismatch(f: Function, nvr: usize, nvalues: usize) -> FmiError {
+    FmiError::InvalidArgument {
+        function: f.name(),
+        message: format!("{nvr} value references but {nvalues} values"),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_allowed(f: Function, state: FmiState) -> FmiError {
+    FmiError::NotAllowed {
+        function: f.name(),
+        state,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn unknown_vr(f: Function, access: Access, vr: u32) -> FmiError {
+    FmiError::UnknownValueReference {
+        function: f.name(),
+        vr,
+        access,
     }
 }
 

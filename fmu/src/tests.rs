@@ -532,6 +532,32 @@ fn bad_values_are_rejected_and_leave_every_value_unchanged() {
         Err(FmiError::Model { .. })
     ));
     assert_eq!(before(&mut p), r0);
+    // The same variable twice before the failing one: undone back to the value before the
+    // call, not to the one the first of them set.
+    assert!(matches!(
+        p.set_real(
+            &[VR_OFFSET, VR_U, VR_OFFSET, VR_OFFSET],
+            &[1.0, 5.0, 2.0, 13.0]
+        ),
+        Err(FmiError::Model { .. })
+    ));
+    assert_eq!(before(&mut p), r0);
+    // The single-value path: a failing setter leaves the value as it was.
+    assert!(matches!(
+        p.set_real(&[VR_OFFSET], &[13.0]),
+        Err(FmiError::Model { .. })
+    ));
+    assert_eq!(before(&mut p), r0);
+    // More values than fit the stack buffer: still all or none.
+    let mut vrs = vec![VR_U; 40];
+    let mut vals = vec![7.0; 40];
+    vrs.push(VR_OFFSET);
+    vals.push(13.0);
+    assert!(matches!(
+        p.set_real(&vrs, &vals),
+        Err(FmiError::Model { .. })
+    ));
+    assert_eq!(before(&mut p), r0);
     assert!(matches!(
         p.set_integer(&[0], &[11]),
         Err(FmiError::OutOfRange { .. })
@@ -574,14 +600,39 @@ fn do_step_checks_continuity_and_step_size_and_tolerates_floating_sums() {
         p.do_step(1.3 + 1e-9, 0.1),
         Err(FmiError::Discontinuity { .. })
     ));
+    // Each rejected step names its reason and leaves the clock where it was.
+    for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let mut p = running();
+        assert!(
+            matches!(p.do_step(0.0, h), Err(FmiError::InvalidArgument { .. })),
+            "h = {h}"
+        );
+        assert_eq!(p.time(), 0.0);
+    }
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut p = running();
+        assert!(
+            matches!(
+                p.do_step(t, 0.1),
+                Err(FmiError::NonFinite {
+                    name: "currentCommunicationPoint",
+                    ..
+                })
+            ),
+            "t = {t}"
+        );
+        assert_eq!(p.time(), 0.0);
+    }
     let mut p = running();
-    assert!(p.do_step(0.0, 0.0).is_err());
+    assert!(
+        matches!(p.do_step(0.0, 10.5), Err(FmiError::InvalidArgument { .. })),
+        "beyond the stop time"
+    );
+    assert_eq!(p.time(), 0.0);
+    // Up to the stop time exactly (within the same slack) is allowed.
     let mut p = running();
-    assert!(p.do_step(0.0, -0.1).is_err());
-    let mut p = running();
-    assert!(p.do_step(0.0, f64::NAN).is_err());
-    let mut p = running();
-    assert!(p.do_step(0.0, 10.5).is_err(), "beyond the stop time");
+    p.do_step(0.0, 10.0).unwrap();
+    assert_eq!(p.time(), 10.0);
 }
 
 #[test]

@@ -1,11 +1,21 @@
 //! Cost of the FMI layer (`cargo bench -p eigengyro-tests --bench fmu_overhead`, after
 //! `cargo xtask fmu`): one 1 ms communication step of the envelope fidelity — set `rate`,
 //! `fmi2DoStep`, get `rate_estimate` — through the packaged `EigenGyro.fmu`'s C functions
-//! (loaded by `fmi-host`, called through its raw function table), side by side with the same work called directly on
-//! `solver::gyro::Gyro`; and the memory of one instance (resident set growth over many).
+//! (loaded by `fmi-host`, called through its raw function table), side by side with the same
+//! work called directly on `solver::gyro::Gyro`; and the memory of one instance (resident set
+//! growth over many).
+//!
+//! The direct side is what a user's loop over the library does for the same three things:
+//! `Gyro::set_input(Input::Rate, ..)` (one input, validated — what `fmi2SetReal` of `rate`
+//! does inside the FMU; the whole-struct `set_inputs` would validate all six inputs and
+//! make the direct side look slower than it is), `Gyro::advance(1 ms)`, and
+//! `Gyro::outputs().rate_estimate`. The FMU computes all outputs at the first get after a
+//! step, so the direct side's `Outputs` go through `black_box`: the optimizer may not drop the
+//! outputs nobody reads on one side only. Both instances start from the same configuration
+//! and see the same inputs, so they integrate the same trajectory (checked at the end).
 
 use fmi_host::{Fmu, InstanceOptions};
-use solver::gyro::{Gyro, GyroConfig, Inputs};
+use solver::gyro::{Gyro, GyroConfig, Input, Inputs};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -15,9 +25,15 @@ fn rss_bytes() -> Option<u64> {
     Some(pages * 4096)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+fn median(v: Vec<f64>) -> f64 {
+    quantile(&v, 0.5)
+}
+
+/// The `q` quantile (nearest rank) of `v`.
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
 fn main() {
@@ -44,17 +60,16 @@ fn main() {
     let f = fmu.functions();
     let c = i.component_ptr();
     let mut g = Gyro::new(GyroConfig::default(), Inputs::default()).expect("gyro");
-    let (mut t, mut k) = (0.0, 0usize);
+    let mut t = 0.0;
     let mut out = [0.0];
     let mut acc = 0.0;
-    // Chunks of 1000 steps alternate between the two paths; the ratio of each pair is taken,
-    // so load that changes on this shared machine cancels out. Median over 60 pairs.
+    let input = |k: usize| 1e-3 * (k as f64 * 6e-3).sin();
+    // One chunk of steps `k0..k0 + chunk` each way, timed (seconds per step).
     let chunk = 1000;
-    let (mut ratios, mut fmi_us, mut direct_us) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..60 {
+    let mut via_fmi = |k0: usize| {
         let start = Instant::now();
-        for j in 0..chunk {
-            let v = [1e-3 * ((k + j) as f64 * 6e-3).sin()];
+        for k in k0..k0 + chunk {
+            let v = [input(k)];
             // SAFETY: `c` is the live component of `i`; the arrays hold one element each, as
             // the counts say; the FMU is initialized (stepComplete), so these calls are legal.
             let ok = unsafe {
@@ -62,32 +77,60 @@ fn main() {
                     && (f.do_step)(c, t, h, 1) == 0
                     && (f.get_real)(c, [est].as_ptr(), 1, out.as_mut_ptr()) == 0
             };
-            assert!(ok, "an FMI call failed at step {}", k + j);
+            assert!(ok, "an FMI call failed at step {k}");
             t += h;
         }
-        let via_fmi = start.elapsed().as_secs_f64() / chunk as f64;
+        start.elapsed().as_secs_f64() / chunk as f64
+    };
+    let mut direct = |k0: usize| {
         let start = Instant::now();
-        for j in 0..chunk {
-            let mut u = *g.inputs();
-            u.rate = 1e-3 * ((k + j) as f64 * 6e-3).sin();
-            g.set_inputs(u).expect("inputs");
+        for k in k0..k0 + chunk {
+            g.set_input(Input::Rate, input(k)).expect("input");
             g.advance(h).expect("advance");
-            acc += g.outputs().rate_estimate;
+            acc += std::hint::black_box(g.outputs()).rate_estimate;
         }
-        let direct = start.elapsed().as_secs_f64() / chunk as f64;
-        k += chunk;
-        ratios.push(via_fmi / direct);
-        fmi_us.push(via_fmi * 1e6);
-        direct_us.push(direct * 1e6);
+        start.elapsed().as_secs_f64() / chunk as f64
+    };
+    // Chunks of 1000 steps alternate between the two paths, over the same inputs; the ratio
+    // of each pair is taken, so load that changes on a shared machine cancels out, and which
+    // path runs first alternates from pair to pair, so neither always finds the caches as the
+    // other left them. Median (and quartiles) over 200 pairs, after 10 warm-up pairs.
+    let pairs = 210;
+    let (mut ratios, mut fmi_us, mut direct_us) = (Vec::new(), Vec::new(), Vec::new());
+    for p in 0..pairs {
+        let k0 = p * chunk;
+        let (a, b) = if p % 2 == 0 {
+            let a = via_fmi(k0);
+            (a, direct(k0))
+        } else {
+            let b = direct(k0);
+            (via_fmi(k0), b)
+        };
+        if p >= 10 {
+            ratios.push(a / b);
+            fmi_us.push(a * 1e6);
+            direct_us.push(b * 1e6);
+        }
     }
-    std::hint::black_box(acc + out[0]);
+    std::hint::black_box(acc);
+    // The same trajectory both ways (the same arithmetic in the same order), or the
+    // comparison would not be of the same work.
+    let last = g.outputs().rate_estimate;
+    assert!(
+        out[0] == last,
+        "rate_estimate via the FMU {:e} differs from the direct one {last:e}",
+        out[0]
+    );
+    let (q1, q3) = (quantile(&ratios, 0.25), quantile(&ratios, 0.75));
     let r = median(ratios);
     println!(
-        "bench fmu doStep(1 ms) via C API vs direct Gyro: {:.3} us vs {:.3} us per step, ratio {:.3} (layer overhead {:+.1} %)",
+        "bench fmu doStep(1 ms) via C API vs direct Gyro: {:.3} us vs {:.3} us per step, ratio {:.3} (layer overhead {:+.1} %, quartiles {:+.1} .. {:+.1} %)",
         median(fmi_us),
         median(direct_us),
         r,
-        (r - 1.0) * 100.0
+        (r - 1.0) * 100.0,
+        (q1 - 1.0) * 100.0,
+        (q3 - 1.0) * 100.0
     );
     let n = 200;
     let before = rss_bytes();

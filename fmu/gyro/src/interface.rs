@@ -14,6 +14,7 @@ use fmu::{
     ModelLog, StateReader, StateWriter, UnitDef, Variable,
 };
 use solver::gyro::{Config, Fidelity, Gyro, Input, Inputs, Outputs};
+use std::cell::Cell;
 
 /// The exported model.
 #[derive(Debug, Clone)]
@@ -24,8 +25,11 @@ pub struct EigenGyro {
     /// `Some` after initialization.
     gyro: Option<Gyro>,
     /// Outputs at the current time, computed on the first get after a change (a step or an
-    /// input set), so an importer pays for them once per communication point.
-    outputs: std::cell::Cell<Option<Outputs>>,
+    /// input set), so an importer pays for them once per communication point; a get reads
+    /// one field of them in place.
+    outputs: Cell<Outputs>,
+    /// Whether `outputs` are those of the current state and inputs.
+    outputs_fresh: Cell<bool>,
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -125,18 +129,19 @@ type V = Variable<EigenGyro>;
 const FIXED: Variability = Variability::Fixed;
 
 impl EigenGyro {
+    /// The outputs at the current time (all zero before initialization).
+    #[inline]
     fn outputs(&self) -> Outputs {
-        if let Some(o) = self.outputs.get() {
-            return o;
+        if !self.outputs_fresh.get() {
+            self.outputs.set(
+                self.gyro
+                    .as_ref()
+                    .map_or_else(Outputs::default, Gyro::outputs),
+            );
+            self.outputs_fresh.set(true);
         }
-        let o = self
-            .gyro
-            .as_ref()
-            .map_or_else(Outputs::default, Gyro::outputs);
-        if self.gyro.is_some() {
-            self.outputs.set(Some(o));
-        }
-        o
+        // Inlined into each getter, this copy is a load of the one field it reads.
+        self.outputs.get()
     }
 
     /// The inputs in effect (the gyro's after initialization, the staged ones before).
@@ -147,12 +152,15 @@ impl EigenGyro {
     }
 
     /// Forget the cached outputs (the state or an input changed).
+    #[inline]
     fn refresh(&mut self) {
-        self.outputs.set(None);
+        self.outputs_fresh.set(false);
     }
 
     /// Set one input: staged before initialization; on the gyro after (validated, leaving
     /// everything unchanged on error). Setting an input clears its derivative only.
+    /// Inlined into each input's setter, where `which` is a constant.
+    #[inline]
     fn set_input(&mut self, name: &'static str, v: f64, which: Input) -> Result<(), ModelError> {
         match &mut self.gyro {
             None => {
@@ -174,6 +182,7 @@ impl EigenGyro {
         }
     }
 
+    #[inline]
     fn set_input_derivative(&mut self, v: f64, which: Input) {
         match &mut self.gyro {
             None => *self.d_inputs.field_mut(which) = v,
@@ -394,7 +403,8 @@ impl FmuModel for EigenGyro {
             config: Config::default(),
             d_inputs: zero_inputs(),
             gyro: None,
-            outputs: std::cell::Cell::new(None),
+            outputs: Cell::new(Outputs::default()),
+            outputs_fresh: Cell::new(false),
         }
     }
 
