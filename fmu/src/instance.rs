@@ -31,7 +31,7 @@ use model_description::types::{Causality, Variability};
 
 use crate::model::{FmuModel, LogMessage, ModelError, ModelLog, StateReader, StateWriter, Status};
 use crate::table::{fnv1a_64, TableError, VariableTable};
-use crate::variable::{Access, Kind};
+use crate::variable::{Access, Kind, RealVar, Variable};
 
 /// Up to this many values per set call are handled without allocation.
 const SMALL_SET: usize = 16;
@@ -123,8 +123,24 @@ impl StateMask {
     }
 
     /// Whether `s` is in the set.
+    #[inline]
     pub const fn contains(self, s: FmiState) -> bool {
         self.0 & s.bit() != 0
+    }
+
+    /// The states in which a variable may be set, by the rules of the module docs (the
+    /// setter's own allowed states, [`Function::allowed`], are checked as well).
+    pub const fn settable(causality: Causality, variability: Variability) -> Self {
+        match (causality, variability) {
+            (_, Variability::Constant) => StateMask(0),
+            (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {
+                StateMask(u16::MAX)
+            }
+            (Causality::Parameter, Variability::Fixed) => {
+                StateMask::of(&[FmiState::Instantiated, FmiState::InitializationMode])
+            }
+            _ => StateMask(0),
+        }
     }
 }
 
@@ -516,6 +532,8 @@ struct Logging {
 #[derive(Debug)]
 pub struct Instance<M: FmuModel> {
     table: VariableTable<M>,
+    /// Per variable (table order): the states in which it may be set.
+    settable: Vec<StateMask>,
     name: String,
     model: M,
     clock: Clock,
@@ -561,9 +579,15 @@ impl<M: FmuModel> Instance<M> {
             on: logging_on,
             enabled: vec![logging_on; n],
         };
+        let settable = table
+            .variables()
+            .iter()
+            .map(|v| StateMask::settable(v.causality, v.variability))
+            .collect();
         let mut inst = Instance {
             model: M::new(),
             table,
+            settable,
             name: name.to_owned(),
             clock: Clock::new(),
             initial_logging: logging.clone(),
@@ -739,6 +763,7 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
+    #[inline]
     fn model_log_call<R>(&mut self, call: impl FnOnce(&mut M, &mut ModelLog<'_>) -> R) -> R {
         let logging = &self.logging;
         let table = &self.table;
@@ -968,43 +993,46 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// Whether variable `i` may be set in the current state.
+    /// Whether variable `i` may be set in the current state (one bit test of the mask
+    /// computed at instantiation).
     #[inline]
-    fn check_settable(&self, f: Function, i: usize) -> Result<(), FmiError> {
+    fn check_settable(&self, f: Function, i: usize) -> Result<&'static Variable<M>, FmiError> {
         let v = &self.table.variables()[i];
-        let state = self.clock.state;
-        let ok = match (v.causality, v.variability) {
-            (_, Variability::Constant) => false,
-            (Causality::Input, _) => true,
-            (Causality::Parameter, Variability::Fixed) => {
-                matches!(state, FmiState::Instantiated | FmiState::InitializationMode)
-            }
-            (Causality::Parameter, Variability::Tunable) => true,
-            _ => false,
-        };
-        if ok {
-            Ok(())
+        if self.settable[i].contains(self.clock.state) {
+            Ok(v)
         } else {
-            Err(not_settable(f, v.name, v.causality, v.variability, state))
+            Err(not_settable(
+                f,
+                v.name,
+                v.causality,
+                v.variability,
+                self.clock.state,
+            ))
         }
     }
 
-    /// Everything the table can check about `x` for the Real variable `vr`: its position
-    /// in the table, settable now, finite, within `[min, max]`.
+    /// Everything the table can check about `x` for the Real variable `vr`: settable now,
+    /// finite, within `[min, max]`. The variable's Real part, or `None` for a variable that
+    /// is not a Real (none is: `vr` was looked up among the Reals).
     #[inline(always)]
-    fn check_real(&self, f: Function, vr: u32, x: f64) -> Result<usize, FmiError> {
+    fn check_real(
+        &self,
+        f: Function,
+        vr: u32,
+        x: f64,
+    ) -> Result<Option<&'static RealVar<M>>, FmiError> {
         let i = self.lookup(f, Access::Real, vr)?;
-        self.check_settable(f, i)?;
-        let v = &self.table.variables()[i];
-        if let Kind::Real(r) = &v.kind {
-            if !x.is_finite() {
-                return Err(non_finite(f, v.name, x));
-            }
-            if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
-                return Err(real_out_of_range(f, v.name, x, r.min, r.max));
-            }
+        let v = self.check_settable(f, i)?;
+        let Kind::Real(r) = &v.kind else {
+            return Ok(None);
+        };
+        if !x.is_finite() {
+            return Err(non_finite(f, v.name, x));
         }
-        Ok(i)
+        if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
+            return Err(real_out_of_range(f, v.name, x, r.min, r.max));
+        }
+        Ok(Some(r))
     }
 
     /// `fmi2SetReal`: all values or none (see the module docs).
@@ -1018,10 +1046,8 @@ impl<M: FmuModel> Instance<M> {
         let f = Function::SetReal;
         self.guard(f)?;
         check_len(f, vrs.len(), values.len())?;
-        let vars = self.table.variables();
         if let ([vr], [x]) = (vrs, values) {
-            let i = self.check_real(f, *vr, *x)?;
-            if let Kind::Real(r) = &vars[i].kind {
+            if let Some(r) = self.check_real(f, *vr, *x)? {
                 if let Some(set) = r.set {
                     set(&mut self.model, *x).map_err(|error| model_error(f, error))?;
                     if let Some(d) = r.set_derivative {
@@ -1031,6 +1057,7 @@ impl<M: FmuModel> Instance<M> {
             }
             return Ok(());
         }
+        let vars = self.table.variables();
         for (&vr, &x) in vrs.iter().zip(values) {
             self.check_real(f, vr, x)?;
         }

@@ -163,23 +163,27 @@ impl EigenGyro {
     #[inline]
     fn set_input(&mut self, name: &'static str, v: f64, which: Input) -> Result<(), ModelError> {
         match &mut self.gyro {
-            None => {
-                let mut staged = self.config.inputs;
-                *staged.field_mut(which) = v;
-                staged
-                    .validate()
-                    .map_err(|e| ModelError::invalid(name, v, e.to_string()))?;
-                self.config.inputs = staged;
-                *self.d_inputs.field_mut(which) = 0.0;
-                Ok(())
-            }
-            Some(g) => {
-                g.set_input(which, v)
-                    .map_err(|e| ModelError::invalid(name, v, e.to_string()))?;
-                self.refresh();
-                Ok(())
-            }
+            None => self.stage_input(name, v, which),
+            Some(g) => match g.set_input(which, v) {
+                Ok(()) => {
+                    self.refresh();
+                    Ok(())
+                }
+                Err(e) => Err(invalid_input(name, v, e)),
+            },
         }
+    }
+
+    /// [`set_input`](Self::set_input) before initialization (out of line: not the
+    /// stepping loop's path).
+    #[inline(never)]
+    fn stage_input(&mut self, name: &'static str, v: f64, which: Input) -> Result<(), ModelError> {
+        let mut staged = self.config.inputs;
+        *staged.field_mut(which) = v;
+        staged.validate().map_err(|e| invalid_input(name, v, e))?;
+        self.config.inputs = staged;
+        *self.d_inputs.field_mut(which) = 0.0;
+        Ok(())
     }
 
     #[inline]
@@ -448,18 +452,18 @@ impl FmuModel for EigenGyro {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, t: f64, h: f64, _log: &mut ModelLog<'_>) -> Result<(), ModelError> {
         let Some(g) = self.gyro.as_mut() else {
             return Err(ModelError::Other("do_step before initialization".into()));
         };
-        g.advance(h).map_err(|e| ModelError::StepFailed {
-            t,
-            h,
-            reached: t,
-            reason: e.to_string(),
-        })?;
-        self.refresh();
-        Ok(())
+        match g.advance(h) {
+            Ok(()) => {
+                self.refresh();
+                Ok(())
+            }
+            Err(e) => Err(step_failed(t, h, e)),
+        }
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -528,6 +532,23 @@ impl FmuModel for EigenGyro {
         self.refresh();
         Ok(())
     }
+}
+
+#[cold]
+#[inline(never)]
+fn step_failed(t: f64, h: f64, e: solver::gyro::GyroError) -> ModelError {
+    ModelError::StepFailed {
+        t,
+        h,
+        reached: t,
+        reason: e.to_string(),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn invalid_input(name: &'static str, v: f64, e: solver::gyro::GyroError) -> ModelError {
+    ModelError::invalid(name, v, e.to_string())
 }
 
 fn zero_inputs() -> Inputs {
