@@ -13,6 +13,13 @@
 //! step, so the direct side's `Outputs` go through `black_box`: the optimizer may not drop the
 //! outputs nobody reads on one side only. Both instances start from the same configuration
 //! and see the same inputs, so they integrate the same trajectory (checked at the end).
+//!
+//! What the ratio contains besides the layer: the two sides run two separately linked copies
+//! of the same solver code (the FMU's shared library and this binary), whose placement in
+//! memory differs from run to run, so with identical instruction counts (the solver's are
+//! identical on both sides under `valgrind --tool=callgrind`) their timings still differ by a
+//! few per cent either way, and a loaded machine adds more. Run it several times; the
+//! quartiles of the pair ratios show the spread within one run.
 
 use fmi_host::{Fmu, InstanceOptions};
 use solver::gyro::{Gyro, GyroConfig, Input, Inputs};
