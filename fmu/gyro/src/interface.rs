@@ -14,6 +14,7 @@ use fmu::{
     ModelLog, StateReader, StateWriter, UnitDef, Variable,
 };
 use solver::gyro::{Config, Fidelity, Gyro, Input, Inputs, Outputs};
+use std::cell::Cell;
 
 /// The exported model.
 #[derive(Debug, Clone)]
@@ -24,8 +25,11 @@ pub struct EigenGyro {
     /// `Some` after initialization.
     gyro: Option<Gyro>,
     /// Outputs at the current time, computed on the first get after a change (a step or an
-    /// input set), so an importer pays for them once per communication point.
-    outputs: std::cell::Cell<Option<Outputs>>,
+    /// input set), so an importer pays for them once per communication point; a get reads
+    /// one field of them in place.
+    outputs: Cell<Outputs>,
+    /// Whether `outputs` are those of the current state and inputs.
+    outputs_fresh: Cell<bool>,
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -132,18 +136,19 @@ type V = Variable<EigenGyro>;
 const FIXED: Variability = Variability::Fixed;
 
 impl EigenGyro {
+    /// The outputs at the current time (all zero before initialization).
+    #[inline]
     fn outputs(&self) -> Outputs {
-        if let Some(o) = self.outputs.get() {
-            return o;
+        if !self.outputs_fresh.get() {
+            self.outputs.set(
+                self.gyro
+                    .as_ref()
+                    .map_or_else(Outputs::default, Gyro::outputs),
+            );
+            self.outputs_fresh.set(true);
         }
-        let o = self
-            .gyro
-            .as_ref()
-            .map_or_else(Outputs::default, Gyro::outputs);
-        if self.gyro.is_some() {
-            self.outputs.set(Some(o));
-        }
-        o
+        // Inlined into each getter, this copy is a load of the one field it reads.
+        self.outputs.get()
     }
 
     /// The inputs in effect (the gyro's after initialization, the staged ones before).
@@ -154,33 +159,41 @@ impl EigenGyro {
     }
 
     /// Forget the cached outputs (the state or an input changed).
+    #[inline]
     fn refresh(&mut self) {
-        self.outputs.set(None);
+        self.outputs_fresh.set(false);
     }
 
     /// Set one input: staged before initialization; on the gyro after (validated, leaving
     /// everything unchanged on error). Setting an input clears its derivative only.
+    /// Inlined into each input's setter, where `which` is a constant.
+    #[inline]
     fn set_input(&mut self, name: &'static str, v: f64, which: Input) -> Result<(), ModelError> {
         match &mut self.gyro {
-            None => {
-                let mut staged = self.config.inputs;
-                *staged.field_mut(which) = v;
-                staged
-                    .validate()
-                    .map_err(|e| ModelError::invalid(name, v, e.to_string()))?;
-                self.config.inputs = staged;
-                *self.d_inputs.field_mut(which) = 0.0;
-                Ok(())
-            }
-            Some(g) => {
-                g.set_input(which, v)
-                    .map_err(|e| ModelError::invalid(name, v, e.to_string()))?;
-                self.refresh();
-                Ok(())
-            }
+            None => self.stage_input(name, v, which),
+            Some(g) => match g.set_input(which, v) {
+                Ok(()) => {
+                    self.refresh();
+                    Ok(())
+                }
+                Err(e) => Err(invalid_input(name, v, e)),
+            },
         }
     }
 
+    /// [`set_input`](Self::set_input) before initialization (out of line: not the
+    /// stepping loop's path).
+    #[inline(never)]
+    fn stage_input(&mut self, name: &'static str, v: f64, which: Input) -> Result<(), ModelError> {
+        let mut staged = self.config.inputs;
+        *staged.field_mut(which) = v;
+        staged.validate().map_err(|e| invalid_input(name, v, e))?;
+        self.config.inputs = staged;
+        *self.d_inputs.field_mut(which) = 0.0;
+        Ok(())
+    }
+
+    #[inline]
     fn set_input_derivative(&mut self, v: f64, which: Input) {
         match &mut self.gyro {
             None => *self.d_inputs.field_mut(which) = v,
@@ -424,7 +437,8 @@ impl FmuModel for EigenGyro {
             config: Config::default(),
             d_inputs: zero_inputs(),
             gyro: None,
-            outputs: std::cell::Cell::new(None),
+            outputs: Cell::new(Outputs::default()),
+            outputs_fresh: Cell::new(false),
         }
     }
 
@@ -468,18 +482,18 @@ impl FmuModel for EigenGyro {
         Ok(())
     }
 
+    #[inline]
     fn do_step(&mut self, t: f64, h: f64, _log: &mut ModelLog<'_>) -> Result<(), ModelError> {
         let Some(g) = self.gyro.as_mut() else {
             return Err(ModelError::Other("do_step before initialization".into()));
         };
-        g.advance(h).map_err(|e| ModelError::StepFailed {
-            t,
-            h,
-            reached: t,
-            reason: e.to_string(),
-        })?;
-        self.refresh();
-        Ok(())
+        match g.advance(h) {
+            Ok(()) => {
+                self.refresh();
+                Ok(())
+            }
+            Err(e) => Err(step_failed(t, h, e)),
+        }
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -548,6 +562,23 @@ impl FmuModel for EigenGyro {
         self.refresh();
         Ok(())
     }
+}
+
+#[cold]
+#[inline(never)]
+fn step_failed(t: f64, h: f64, e: solver::gyro::GyroError) -> ModelError {
+    ModelError::StepFailed {
+        t,
+        h,
+        reached: t,
+        reason: e.to_string(),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn invalid_input(name: &'static str, v: f64, e: solver::gyro::GyroError) -> ModelError {
+    ModelError::invalid(name, v, e.to_string())
 }
 
 fn zero_inputs() -> Inputs {
