@@ -12,6 +12,8 @@
 //! - `eigengyro demo [--fmu-dir DIR] [--out DIR] [--set INSTANCE.NAME=VALUE ...]`: the
 //!   lane change, VehicleYaw -> EigenGyro through the master, with a CSV, a plot and a
 //!   summary of the gyro's error.
+//! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
+//!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
 //!
 //! Parameter names for `--set` are the FMU parameter names (DESIGN.md section 7), prefixed
 //! by the instance name (`EigenGyro.split_ppm=50`) where several FMUs take part. Every
@@ -48,6 +50,11 @@ enum Command {
     /// write target/demo/lane_change.csv, lane_change.png and a summary: RMS and peak
     /// error, delay, bias, wall time against simulated time.
     Demo(commands::demo::Args),
+    /// Reproduce the paper's figures from the model (analysis and long noisy simulations)
+    /// and write DIR/index.html (PNG plots, a paper/model/tolerance/holds table) and
+    /// DIR/figures.json. The full report runs two simulated hours in parallel (release build
+    /// recommended); --quick shortens every run (tolerances then not claimed).
+    Report(commands::report::Args),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +66,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Run(a) => commands::run::run(&a),
         Command::Demo(a) => commands::demo::run(&a),
+        Command::Report(a) => commands::report::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod crosscheck;
 pub mod demo;
+pub mod report;
 pub mod run;
 pub mod simulate;
 pub mod sweep;

@@ -12,6 +12,9 @@
 //!   the model's describe binary from its variable table, and the shared library as
 //!   `binaries/linux64/<Id>.so`; then `target/fmu/LaneChange.ssp`, an SSP 1.0 archive
 //!   connecting `VehicleYaw.yaw_rate` to `EigenGyro.rate` ([`ssp`]).
+//! - `report`: `eigengyro report --out target/report` in release (the paper-reproduction
+//!   report: `index.html`, its PNG figures, `figures.json`); `--quick` and `--seed N` are
+//!   passed through.
 
 mod ssp;
 
@@ -25,6 +28,7 @@ fn main() -> ExitCode {
         Some("test") => test(),
         Some("fmu") => fmu(),
         Some("demo") => demo(&args[1..]),
+        Some("report") => report(&args[1..]),
         Some("-h") | Some("--help") | None => {
             print_help();
             Ok(())
@@ -49,7 +53,9 @@ fn print_help() {
                  `eigengyro demo` (see `cargo run -- demo --help`)\n  \
          test    fmt check, clippy (warnings are errors), package the FMUs, all Rust tests,\n          \
                  then the fmpy tests (a venv under target/venv, fmpy from PyPI)\n  \
-         fmu     build and package the FMUs and LaneChange.ssp into target/fmu/"
+         fmu     build and package the FMUs and LaneChange.ssp into target/fmu/\n  \
+         report  the paper-reproduction report (release): target/report/index.html with\n          \
+                 PNG figures and figures.json; `--quick` for short runs, `--seed N`"
     );
 }
 
@@ -274,6 +280,43 @@ fn demo(args: &[String]) -> Result<(), String> {
     let (fmu_dir, out) = (fmu_dir.display().to_string(), out.display().to_string());
     cmd.extend(["--fmu-dir", &fmu_dir, "--out", &out]);
     cmd.extend(args.iter().map(String::as_str));
+    cargo(&cmd)
+}
+
+/// `cargo xtask report [--quick] [--seed N]`: `eigengyro report` in release into
+/// `target/report`.
+fn report(args: &[String]) -> Result<(), String> {
+    let mut pass = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--quick" => pass.push(a.clone()),
+            "--seed" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| "`--seed` needs a value".to_owned())?;
+                pass.extend([a.clone(), v.clone()]);
+            }
+            other => {
+                return Err(format!(
+                    "report: unknown argument `{other}` (accepted: --quick, --seed N)"
+                ))
+            }
+        }
+    }
+    let out = target_dir().join("report").display().to_string();
+    let mut cmd = vec![
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "eigengyro",
+        "--",
+        "report",
+        "--out",
+        &out,
+    ];
+    cmd.extend(pass.iter().map(String::as_str));
     cargo(&cmd)
 }
 
