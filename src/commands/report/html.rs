@@ -168,16 +168,13 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         "time (s)",
         "rate (deg/s)",
     );
+    let mut est = Series::new("rate estimate", pts(&t.output_dps), PALETTE[1], Mark::Line);
+    est.width = 1;
+    a.series.push(est);
     a.series.push(Series::new(
         "applied rate",
         pts(&t.input_dps),
         PALETTE[0],
-        Mark::Line,
-    ));
-    a.series.push(Series::new(
-        "rate estimate",
-        pts(&t.output_dps),
-        PALETTE[1],
         Mark::Line,
     ));
     let err: Vec<f64> = t
@@ -191,8 +188,9 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         "time (s)",
         "error (deg/s)",
     );
-    b.series
-        .push(Series::new("", pts(&err), PALETTE[5], Mark::Line));
+    let mut e = Series::new("", pts(&err), PALETTE[5], Mark::Line);
+    e.width = 1;
+    b.series.push(e);
     draw(
         &dir.join("fig5b_time_response.png"),
         (1500, 950),

@@ -70,6 +70,9 @@ pub struct Series {
     pub mark: Mark,
     /// Vertical error bars `(x, lo, hi)` drawn with the series.
     pub bars: Vec<(f64, f64, f64)>,
+    /// Line width in pixels (1 for dense noisy traces: wider lines are polygons whose
+    /// miter joins spike at sharp zigzags).
+    pub width: u32,
 }
 
 impl Series {
@@ -81,6 +84,7 @@ impl Series {
             color,
             mark,
             bars: Vec::new(),
+            width: 2,
         }
     }
 }
@@ -286,12 +290,13 @@ where
             .filter(|&(a, b)| usable(a, xl) && usable(b, yl))
             .collect();
         let color = s.color;
+        let w = s.width;
         let drawn = match s.mark {
             Mark::Line => chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .draw_series(LineSeries::new(pts, color.stroke_width(w)))
                 .map_err(|x| e(&x))?,
             Mark::Dashed => chart
-                .draw_series(DashedLineSeries::new(pts, 10, 6, color.stroke_width(2)))
+                .draw_series(DashedLineSeries::new(pts, 10, 6, color.stroke_width(w)))
                 .map_err(|x| e(&x))?,
             Mark::Dots => chart
                 .draw_series(
@@ -306,7 +311,8 @@ where
                 .label(s.label.as_str())
                 .legend(move |(a, b)| match mark {
                     Mark::Dots => Circle::new((a + 12, b), 5, color.filled()).into_dyn(),
-                    _ => PathElement::new([(a, b), (a + 26, b)], color.stroke_width(2)).into_dyn(),
+                    _ => PathElement::new([(a, b), (a + 26, b)], color.stroke_width(w.max(2)))
+                        .into_dyn(),
                 });
         }
         if !s.bars.is_empty() {
