@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use plotters::prelude::SeriesLabelPosition;
+use plotters::prelude::{RGBColor, SeriesLabelPosition};
 use solver::allan::{self, units};
 
 use super::figures::{self, StudyPoint};
@@ -168,15 +168,18 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         "time (s)",
         "rate (deg/s)",
     );
+    // The applied rate wide and light underneath, the (noisy) estimate thin on top.
+    let mut applied = Series::new(
+        "applied rate",
+        pts(&t.input_dps),
+        RGBColor(150, 190, 235),
+        Mark::Line,
+    );
+    applied.width = 7;
+    a.series.push(applied);
     let mut est = Series::new("rate estimate", pts(&t.output_dps), PALETTE[1], Mark::Line);
     est.width = 1;
     a.series.push(est);
-    a.series.push(Series::new(
-        "applied rate",
-        pts(&t.input_dps),
-        PALETTE[0],
-        Mark::Line,
-    ));
     let err: Vec<f64> = t
         .output_dps
         .iter()
@@ -392,6 +395,8 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
     a.x_desc = "|quantized α − closed-form α| (resolutions 0.001 … 0.016)".into();
     a.x_log = true;
     a.y_log = true;
+    // Whole decades, so the log axis carries labels at every point's level.
+    a.y_range = Some((1.0, 100.0));
     a.legend = SeriesLabelPosition::LowerRight;
     let study = |v: &[StudyPoint], x: fn(&StudyPoint) -> f64, p: &mut Panel| {
         let mut v = v.to_vec();
