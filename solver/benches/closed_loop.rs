@@ -13,7 +13,7 @@ use solver::gyro::analysis::OperatingPoint;
 use solver::gyro::carrier::CarrierOde;
 use solver::gyro::params::T_REF;
 use solver::gyro::{calibrate, DeviceParams, Fidelity, Gyro, GyroConfig, Gyroscope, Inputs};
-use solver::ode::{Dop853, Integrator, Options, Tolerance};
+use solver::ode::{Dop853, Integrator, Options, Stats, Tolerance};
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -21,7 +21,8 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn open_loop_ms(span: f64, rtol: f64) -> f64 {
+/// Wall time per simulated millisecond and the integrator's work counters.
+fn open_loop_ms(span: f64, rtol: f64) -> (f64, Stats) {
     let g = Gyroscope::new(DeviceParams::default()).expect("default device");
     let model = g.model(T_REF).expect("model");
     let cal = calibrate(&model).expect("calibration");
@@ -59,10 +60,11 @@ fn open_loop_ms(span: f64, rtol: f64) -> f64 {
             .integrate(&ode, &mut t, &mut y, (k + 1) as f64 * 1e-3)
             .expect("integrate");
     }
-    start.elapsed().as_secs_f64() / (span * 1e3)
+    (start.elapsed().as_secs_f64() / (span * 1e3), *integ.stats())
 }
 
-fn closed_loop_ms(fidelity: Fidelity, span: f64, h: f64, exponential: bool) -> f64 {
+/// Wall time per simulated millisecond and the integrator's work counters.
+fn closed_loop_ms(fidelity: Fidelity, span: f64, h: f64, exponential: bool) -> (f64, Stats) {
     let cfg = GyroConfig {
         fidelity,
         ..GyroConfig::default()
@@ -81,15 +83,21 @@ fn closed_loop_ms(fidelity: Fidelity, span: f64, h: f64, exponential: bool) -> f
     for _ in 0..steps {
         g.advance(h).expect("advance");
     }
-    start.elapsed().as_secs_f64() / (span * 1e3)
+    (start.elapsed().as_secs_f64() / (span * 1e3), g.stats())
 }
 
 fn main() {
     let rtol = GyroConfig::default().rtol;
+    let span = 4e-3;
     let (mut open, mut closed) = (Vec::new(), Vec::new());
+    let (mut open_stats, mut closed_stats) = (Stats::default(), Stats::default());
     for _ in 0..5 {
-        open.push(open_loop_ms(4e-3, rtol));
-        closed.push(closed_loop_ms(Fidelity::Carrier, 4e-3, 1e-3, true));
+        let (t, s) = open_loop_ms(span, rtol);
+        open.push(t);
+        open_stats = s;
+        let (t, s) = closed_loop_ms(Fidelity::Carrier, span, 1e-3, true);
+        closed.push(t);
+        closed_stats = s;
     }
     let (o, c) = (median(open), median(closed));
     println!(
@@ -98,10 +106,27 @@ fn main() {
         o * 1e3,
         c / o
     );
+    // Where a ratio comes from: step counts (the same every run) against cost per step.
+    let per_ms = |s: &Stats| {
+        (
+            s.steps as f64 / (span * 1e3),
+            s.rhs_evals as f64 / (span * 1e3),
+        )
+    };
+    let ((cs, cf), (os, of)) = (per_ms(&closed_stats), per_ms(&open_stats));
+    println!(
+        "bench   per simulated ms: steps {cs:.0} vs {os:.0} (ratio {:.3}), rhs evaluations {cf:.0} vs {of:.0}, rejected {} vs {}; wall per step {:.0} ns vs {:.0} ns (ratio {:.2})",
+        cs / os,
+        closed_stats.rejected,
+        open_stats.rejected,
+        c / cs * 1e9,
+        o / os * 1e9,
+        (c / cs) / (o / os)
+    );
     let (mut ex, mut ad) = (Vec::new(), Vec::new());
     for _ in 0..5 {
-        ex.push(closed_loop_ms(Fidelity::Envelope, 2.0, 1e-3, true));
-        ad.push(closed_loop_ms(Fidelity::Envelope, 0.2, 1e-3, false));
+        ex.push(closed_loop_ms(Fidelity::Envelope, 2.0, 1e-3, true).0);
+        ad.push(closed_loop_ms(Fidelity::Envelope, 0.2, 1e-3, false).0);
     }
     let (e, a) = (median(ex), median(ad));
     println!(

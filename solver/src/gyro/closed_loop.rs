@@ -15,6 +15,14 @@
 //! all time because it holds at the start and both sides have the same derivative).
 //! Integrated with [`Dop853`].
 //!
+//! The right-hand side runs ~3.6e5 times per simulated millisecond, so it avoids work that
+//! does not change the equations: the step's matrices are used by reference unless they vary
+//! within the step, the phase detector and the NCO sine/cosine take the cheap paths of
+//! [`electronics`](super::electronics) (equal to `atan2` and `sin_cos` to rounding), `1/m`
+//! is formed off the chain of dependent operations from one stage to the next, and the
+//! state slices are cut to their length once so that constant indices carry no bounds
+//! checks.
+//!
 //! # Envelope fidelity
 //! Writing `q = Re(Q e^{jφ})` in the frame of the NCO (`φ' = ω`) and dropping `Q''` (first-
 //! order averaging; relative error of order `(envelope rate / 2ω)`, ~1e-5 here) turns Eq. 2
@@ -59,7 +67,7 @@ use super::analysis::{Conditions, OperatingPoint};
 use super::calibrate::{calibrate_quantized, quantize};
 use super::device::{Eq2, Gyroscope, Setting};
 use super::electrodes::{planar_virtual, sense_direction};
-use super::electronics::{idx, Electronics, Loop, PllGains};
+use super::electronics::{idx, nco_sin_cos, Electronics, Loop, PllGains};
 use super::params::DeviceParams;
 use super::propagator::{self, Attempt, Cache, Propagator, PropagatorStats};
 use super::serial::{bad, Reader, Writer};
@@ -514,12 +522,24 @@ impl OdeSystem for CarrierLoopOde {
     }
 
     fn rhs(&self, tau: f64, y: &[f64], dydt: &mut [f64]) {
+        // Cut to the known length once (the integrator checks it), so that none of the
+        // constant indices below carries its own bounds check.
+        let y = &y[..CARRIER_DIM];
+        let dydt = &mut dydt[..CARRIER_DIM];
         let s = &self.0;
         let u = s.inputs_at(tau);
-        let mech = s.mech_at(&u);
+        // The step's matrices by reference unless they vary within the step (no copy of
+        // `Mech` per evaluation).
+        let varying;
+        let mech = if s.varying_mech {
+            varying = s.mech_at(&u);
+            &varying
+        } else {
+            &s.mech
+        };
         let theta = Loop::theta(y);
         let omega = s.electronics.omega_at(y, theta);
-        let (sp, cp) = self.phase(tau, y).sin_cos();
+        let (sp, cp) = nco_sin_cos(self.phase(tau, y));
         let q = [y[idx::MECH], y[idx::MECH + 1]];
         let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
         let w = y[idx::MECH + 4];
@@ -541,13 +561,16 @@ impl OdeSystem for CarrierLoopOde {
             omega,
             dydt,
         );
+        // 1/m does not depend on the state, so it is formed off the dependency chain from
+        // one stage to the next; the drive term, which waits for the NCO, is added last.
+        let inv_m = 1.0 / mech.m;
         for i in 0..2 {
-            let mut f = mech.b[i] * volt;
+            let mut f = 0.0;
             for j in 0..2 {
                 f -= (mech.c[i][j] + u.rate * mech.g[i][j]) * v[j] + mech.k[i][j] * q[j];
             }
             dydt[idx::MECH + i] = v[i];
-            dydt[idx::MECH + 2 + i] = f / mech.m;
+            dydt[idx::MECH + 2 + i] = (f + mech.b[i] * volt) * inv_m;
         }
         dydt[idx::MECH + 4] = id;
     }

@@ -26,6 +26,28 @@
 //! the filters add a lag of `≈ √2 ω/ω_f` rad at `ω`, a few degrees of phase margin at the
 //! default 50 Hz / 1 kHz.
 //!
+//! # Evaluation of the phase detector and the NCO
+//! Both run at every right-hand-side evaluation of the carrier fidelity (12 per DOP853 step,
+//! ~3.6e5 per simulated millisecond), so they have cheap paths that agree with the library
+//! functions to rounding (tests in this module):
+//!
+//! - **Phase detector.** With `I > 0` and `|Q/I| < 2⁻⁸` (`PHASE_SERIES_MAX`; the loop in
+//!   lock), `θ = atan x`, `x = Q/I`, is the alternating series
+//!   `x − x³/3 + x⁵/5 − x⁷/7`, whose truncation error `≤ |x|⁹/9` is below `2⁻⁶⁴ |θ|`; for
+//!   `|x| < 2⁻¹⁴` (`PHASE_CUBIC_MAX`) `x − x³/3` alone has error `≤ |x|⁵/5 < 2⁻⁵⁸ |θ|`. Both
+//!   are below half an ulp, so the result is `atan2` to the rounding of `Q/I` and of the
+//!   final addition (measured: within 1 ulp). Everything else (acquisition, `I ≤ 0`, zeros,
+//!   non-finite values) is `f64::atan2` itself.
+//! - **NCO sine and cosine.** `φ` is reduced to `r = φ − n π/2 ∈ [−π/4, π/4]` with
+//!   `n = round(2φ/π)` and `π/2` split Cody–Waite style into a 33-bit head (so `n · head` is
+//!   exact for `|n| < 2²⁰`, i.e. `|φ| < 1e6` rad, `NCO_REDUCTION_MAX`) and its 53-bit tail;
+//!   `sin r`, `cos r` are fdlibm's minimax polynomials (error < 1 ulp on `[−π/4, π/4]`),
+//!   evaluated in Estrin's form, and the quadrant `n mod 4` swaps and negates them with
+//!   bit masks (no branch: the quadrant changes every quarter carrier period). The
+//!   absolute error against `f64::sin_cos` is below `ε/2` measured, `3ε` asserted — far
+//!   below the rounding of the argument itself (`ulp(φ)` = 3.6e-12 rad at `φ` = 2e4 rad,
+//!   the end of a 1 ms step). Longer phases and non-finite ones use `f64::sin_cos`.
+//!
 //! # Lock detection
 //! `pll_locked` when `|θ| < 0.1 rad` and the drive amplitude `|I_d + jQ_d|` exceeds half of
 //! its calibrated steady value.
@@ -139,10 +161,11 @@ pub(crate) struct Loop {
 }
 
 impl Loop {
-    /// Phase detector output `θ = atan2(Q_d, I_d)` from the filtered drive channel.
+    /// Phase detector output `θ = atan2(Q_d, I_d)` from the filtered drive channel
+    /// (evaluated by [`phase_detector`]).
     #[inline]
     pub fn theta(y: &[f64]) -> f64 {
-        y[idx::LPF + 2].atan2(y[idx::LPF])
+        phase_detector(y[idx::LPF + 2], y[idx::LPF])
     }
 
     /// NCO frequency `ω = ω_c + K_p θ + z`.
@@ -161,14 +184,16 @@ impl Loop {
     /// (before filtering), writing filter, PI and phase derivatives; `θ` and `ω` are those
     /// of `y` ([`theta`](Self::theta), [`omega_at`](Self::omega_at)), computed once by the
     /// caller.
-    #[inline]
+    #[inline(always)]
     pub fn rhs_at(&self, y: &[f64], u: [f64; 4], theta: f64, omega: f64, dydt: &mut [f64]) {
         let w2 = self.wf * self.wf;
         let damp = std::f64::consts::SQRT_2 * self.wf;
         for (ch, &uc) in u.iter().enumerate() {
             let i = idx::LPF + 2 * ch;
             dydt[i] = y[i + 1];
-            dydt[i + 1] = w2 * (uc - y[i]) - damp * y[i + 1];
+            // ω_f² (u − x) − √2 ω_f x', grouped so that u, the last input to be ready,
+            // enters through one product and one difference.
+            dydt[i + 1] = w2 * uc - (w2 * y[i] + damp * y[i + 1]);
         }
         dydt[idx::Z] = self.gains.ki * theta;
         dydt[idx::PSI] = omega - self.omega_c;
@@ -181,5 +206,209 @@ impl Loop {
             re * self.cos_ps + im * self.sin_ps,
             im * self.cos_ps - re * self.sin_ps,
         )
+    }
+}
+
+/// Largest `|Q/I|` (with `I > 0`) for which [`phase_detector`] uses its series.
+pub(crate) const PHASE_SERIES_MAX: f64 = 1.0 / 256.0;
+
+/// Largest `|Q/I|` for which [`phase_detector`]'s series stops after the cubic term.
+pub(crate) const PHASE_CUBIC_MAX: f64 = 1.0 / 16384.0;
+
+/// `atan2(q, i)`, the phase detector, at the cost of a division and a short polynomial in
+/// the locked regime (see "Phase detector" in the module docs); `f64::atan2` otherwise.
+#[inline]
+pub(crate) fn phase_detector(q: f64, i: f64) -> f64 {
+    // Strict `<`: false for NaN, for i ≤ 0 and for q = ±∞, which all go to atan2, as does
+    // q = ±0 (the series would return +0 for −0).
+    if q != 0.0 && q.abs() < PHASE_SERIES_MAX * i {
+        let x = q / i;
+        let z = x * x;
+        // atan x = x − x³/3 + x⁵/5 − x⁷/7 + …, truncated after x³ when |x| < 2⁻¹⁴ (the
+        // locked loop: shorter dependency chain), after x⁷ otherwise.
+        let p = if q.abs() < PHASE_CUBIC_MAX * i {
+            -1.0 / 3.0
+        } else {
+            -1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0))
+        };
+        x + x * z * p
+    } else {
+        q.atan2(i)
+    }
+}
+
+/// Largest `|φ|` (rad) that [`nco_sin_cos`] reduces itself: the quadrant count `n` stays
+/// below 2²⁰, so `n · π/2`'s 33-bit head is exact.
+pub(crate) const NCO_REDUCTION_MAX: f64 = 1.0e6;
+
+/// `(sin φ, cos φ)` of the NCO phase: Cody–Waite reduction to `r ∈ [−π/4, π/4]` and the
+/// fdlibm minimax kernels (see "NCO sine and cosine" in the module docs); `f64::sin_cos`
+/// beyond [`NCO_REDUCTION_MAX`] and for non-finite `φ`.
+#[inline]
+pub(crate) fn nco_sin_cos(phi: f64) -> (f64, f64) {
+    // π/2 = P1 + P1T: P1 its first 33 bits (so n · P1 is exact for n < 2²⁰), P1T the rest.
+    const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const P1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
+    const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
+    // Adding and subtracting 1.5 · 2⁵² rounds to the nearest integer (|φ · 2/π| < 2⁵¹).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    // fdlibm k_sin.c / k_cos.c (|error| < 1 ulp on [−π/4, π/4]), as their published bit
+    // patterns: sin r = r + r z Σ Sₖ zᵏ, cos r = 1 − z/2 + z² Σ Cₖ zᵏ, z = r².
+    const S: [f64; 6] = [
+        f64::from_bits(0xBFC5_5555_5555_5549), // −1.66666666666666324348e-1
+        f64::from_bits(0x3F81_1111_1110_F8A6), // 8.33333333332248946124e-3
+        f64::from_bits(0xBF2A_01A0_19C1_61D5), // −1.98412698298579493134e-4
+        f64::from_bits(0x3EC7_1DE3_57B1_FE7D), // 2.75573137070700676789e-6
+        f64::from_bits(0xBE5A_E5E6_8A2B_9CEB), // −2.50507602534068634195e-8
+        f64::from_bits(0x3DE5_D93A_5ACF_D57C), // 1.58969099521155010221e-10
+    ];
+    const C: [f64; 6] = [
+        f64::from_bits(0x3FA5_5555_5555_554C), // 4.16666666666666019037e-2
+        f64::from_bits(0xBF56_C16C_16C1_5177), // −1.38888888888741095749e-3
+        f64::from_bits(0x3EFA_01A0_19CB_1590), // 2.48015872894767294178e-5
+        f64::from_bits(0xBE92_7E4F_809C_52AD), // −2.75573143513906633035e-7
+        f64::from_bits(0x3E21_EE9E_BDB4_B1C4), // 2.08757232129817482790e-9
+        f64::from_bits(0xBDA8_FAE9_BE88_38D4), // −1.13596475577881948265e-11
+    ];
+    // Non-finite phases (NaN, ±∞) go to libm as well.
+    if phi.is_nan() || phi.abs() >= NCO_REDUCTION_MAX {
+        return phi.sin_cos();
+    }
+    let n = (phi * INV_PIO2 + ROUND) - ROUND;
+    // Exact (Sterbenz) and then one rounding: |error| ≤ ulp(r)/2 + |n| · 2⁻¹⁰⁸.
+    let r = (phi - n * P1) - n * P1T;
+    let z = r * r;
+    let z2 = z * z;
+    // Σₖ Sₖ zᵏ and Σₖ Cₖ zᵏ (k = 0…5) in Estrin's form: half the dependent operations of
+    // Horner's, the kernels' accuracy unchanged (the terms are far below ulp(1) beyond k = 1).
+    let estrin =
+        |a: [f64; 6]| (a[0] + z * a[1]) + z2 * ((a[2] + z * a[3]) + z2 * (a[4] + z * a[5]));
+    let sin_r = r + z * r * estrin(S);
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let cos_r = w + (((1.0 - w) - hz) + z2 * estrin(C));
+    // Quadrant n mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for 0, 1, 2, 3. The
+    // quadrant changes every quarter carrier period, so it is applied with bit masks rather
+    // than a branch the predictor would miss.
+    let q = (n as i64) as u64;
+    let swap = (q & 1).wrapping_neg();
+    let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
+    let sin_bits = (sb & !swap) | (cb & swap);
+    let cos_bits = (cb & !swap) | (sb & swap);
+    let sin_sign = (q & 2) << 62;
+    let cos_sign = (q.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(sin_bits ^ sin_sign),
+        f64::from_bits(cos_bits ^ cos_sign),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// Distance in units in the last place (same sign; both finite).
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} vs {b}");
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    /// The series branch agrees with `atan2` to 2 ulp: 1/2 ulp from rounding `q/i`, 1/2 from
+    /// the final addition, truncation below 2⁻⁵⁸ relative (module docs), and `atan2`'s own
+    /// error of at most 1 ulp. Sampled over the whole branch (log-uniform `|q/i|` down to
+    /// 1e-12, both signs, magnitudes of `i` over 20 decades) and at the edges of both tiers.
+    #[test]
+    fn phase_detector_matches_atan2_to_two_ulp() {
+        let mut rng = Pcg64::seed_from_u64(0x5eed_a7a2);
+        let mut worst = 0;
+        for _ in 0..200_000 {
+            let i = 10f64.powf(rng.random_range(-15.0..5.0));
+            let r = 10f64.powf(rng.random_range(-12.0..PHASE_SERIES_MAX.log10()));
+            let q = if rng.random_bool(0.5) { r * i } else { -r * i };
+            worst = worst.max(ulps(phase_detector(q, i), q.atan2(i)));
+        }
+        for edge in [PHASE_SERIES_MAX, PHASE_CUBIC_MAX] {
+            for q in [edge, -edge, edge * (1.0 - 4.0 * f64::EPSILON)] {
+                for q in [q, -q] {
+                    worst = worst.max(ulps(phase_detector(q, 1.0), q.atan2(1.0)));
+                }
+            }
+        }
+        assert!(worst <= 2, "worst {worst} ulp");
+    }
+
+    /// Outside the series branch it is `atan2` exactly, signed zeros and non-finite
+    /// values included.
+    #[test]
+    fn phase_detector_is_atan2_elsewhere() {
+        let cases = [
+            (1.0, 1.0),
+            (0.5, -1.0),
+            (-0.5, -1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (f64::INFINITY, 1.0),
+            (1.0, f64::INFINITY),
+            (f64::INFINITY, f64::INFINITY),
+            (PHASE_SERIES_MAX, 1.0),
+        ];
+        for (q, i) in cases {
+            let (a, b) = (phase_detector(q, i), f64::atan2(q, i));
+            assert_eq!(a.to_bits(), b.to_bits(), "atan2({q}, {i}): {a} vs {b}");
+        }
+        assert!(phase_detector(f64::NAN, 1.0).is_nan());
+        assert!(phase_detector(0.0, f64::NAN).is_nan());
+        // Signed zeros with i > 0.
+        assert_eq!(phase_detector(0.0, 1.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(phase_detector(-0.0, 1.0).to_bits(), (-0.0f64).to_bits());
+    }
+
+    /// The NCO sine and cosine agree with `f64::sin_cos` to 3 ε absolute: each kernel and
+    /// libm are within 1 ulp (≤ ε for values of magnitude ≤ 1), the reduction adds at most
+    /// ulp(r)/2 ≤ ε/2. Sampled uniformly over the reduced range (both signs), over small
+    /// phases, near multiples of π/2, and at the range edge.
+    #[test]
+    fn nco_sin_cos_matches_libm() {
+        let mut rng = Pcg64::seed_from_u64(0x0c05_5105);
+        let mut worst: f64 = 0.0;
+        let mut check = |phi: f64| {
+            let (s, c) = nco_sin_cos(phi);
+            let (s0, c0) = phi.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        };
+        for _ in 0..200_000 {
+            check(rng.random_range(-NCO_REDUCTION_MAX..NCO_REDUCTION_MAX));
+            check(rng.random_range(-10.0..10.0));
+            let k = rng.random_range(-1000i32..1000) as f64;
+            check(k * std::f64::consts::FRAC_PI_2 + rng.random_range(-1e-6..1e-6));
+        }
+        for phi in [0.0, -0.0, 1e-300, NCO_REDUCTION_MAX * (1.0 - f64::EPSILON)] {
+            check(phi);
+        }
+        assert!(worst <= 3.0 * f64::EPSILON, "worst {worst:e}");
+    }
+
+    /// Beyond the reduction range and for non-finite phases it is `f64::sin_cos` exactly.
+    #[test]
+    fn nco_sin_cos_falls_back_to_libm() {
+        for phi in [NCO_REDUCTION_MAX, -NCO_REDUCTION_MAX, 3.7e9, -1e300] {
+            let (a, b) = (nco_sin_cos(phi), phi.sin_cos());
+            assert_eq!(
+                (a.0.to_bits(), a.1.to_bits()),
+                (b.0.to_bits(), b.1.to_bits())
+            );
+        }
+        for phi in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = nco_sin_cos(phi);
+            assert!(s.is_nan() && c.is_nan());
+        }
     }
 }

@@ -5,8 +5,8 @@
 // The tableau is kept with the published digits (the compiler rounds each to the nearest f64).
 #![allow(clippy::excessive_precision)]
 
-use super::controller::{self, first_non_finite, scaled_sq, weight, Core, ExplicitRk, Trial};
-use super::{DenseOutput, Integrator, OdeError, OdeSystem, Options, Stats, StepMemory};
+use super::controller::{self, first_non_finite, scaled_sq, Core, ExplicitRk, Trial};
+use super::{DenseOutput, Integrator, OdeError, OdeSystem, Options, Stats, StepMemory, Tolerance};
 
 /// Stages per step (without the first-same-as-last evaluation).
 const STAGES: usize = 12;
@@ -246,6 +246,65 @@ impl Work {
         }
     }
 
+    /// The candidate `y₁ = y + h Σ bⱼ kⱼ` into `yn`, and the two weighted squared error sums
+    /// `(Σᵢ (e₅ᵢ/wᵢ)², Σᵢ (e₃ᵢ/wᵢ)²)` of the estimator (see [`Dop853`]) with the weights
+    /// `wᵢ = atolᵢ + rtol · max(|y₀ᵢ|, |y₁ᵢ|)` of [`super`]. Two passes: the sums over the
+    /// stages (tableau zeros skipped, in stage order; vectorizable across components), then
+    /// the weights. `atol` is the component's absolute tolerance, so the `Tolerance` variant
+    /// is matched once per step rather than per component, and each weight is inverted once
+    /// for both error terms (the `(e/w)²` of [`scaled_sq`] to rounding; a zero weight goes
+    /// through [`scaled_sq`] itself). A non-finite component leaves a non-finite `yn`, which
+    /// the caller checks.
+    #[inline(always)]
+    fn solution_and_error(
+        &mut self,
+        h: f64,
+        y: &[f64],
+        rtol: f64,
+        atol: impl Fn(usize) -> f64,
+    ) -> (f64, f64) {
+        let n = y.len();
+        let ks: [&[f64]; STAGES] = std::array::from_fn(|j| &self.k[j][..n]);
+        let (bk, e5, yn) = (&mut self.bk[..n], &mut self.e5[..n], &mut self.yn[..n]);
+        for i in 0..n {
+            // b and ẽ vanish at stages 2…5 (indices 1…4), checked by `tableau_zeros`.
+            let k = |j: usize| ks[j][i];
+            let b = A[STAGES][0] * k(0)
+                + A[STAGES][5] * k(5)
+                + A[STAGES][6] * k(6)
+                + A[STAGES][7] * k(7)
+                + A[STAGES][8] * k(8)
+                + A[STAGES][9] * k(9)
+                + A[STAGES][10] * k(10)
+                + A[STAGES][11] * k(11);
+            bk[i] = b;
+            e5[i] = E5[0] * k(0)
+                + E5[5] * k(5)
+                + E5[6] * k(6)
+                + E5[7] * k(7)
+                + E5[8] * k(8)
+                + E5[9] * k(9)
+                + E5[10] * k(10)
+                + E5[11] * k(11);
+            yn[i] = y[i] + h * b;
+        }
+        let (mut e5sq, mut e3sq) = (0.0, 0.0);
+        for i in 0..n {
+            let e3 = bk[i] - BHH[0] * ks[0][i] - BHH[1] * ks[8][i] - BHH[2] * ks[11][i];
+            let w = atol(i) + rtol * y[i].abs().max(yn[i].abs());
+            let (s5, s3) = if w > 0.0 {
+                let r = 1.0 / w;
+                let (a5, a3) = (e5[i] * r, e3 * r);
+                (a5 * a5, a3 * a3)
+            } else {
+                (scaled_sq(e5[i], w), scaled_sq(e3, w))
+            };
+            e5sq += s5;
+            e3sq += s3;
+        }
+        (e5sq, e3sq)
+    }
+
     /// `ys = y + h Σⱼ a_sⱼ kⱼ`, then `k_s = f(ts, ys)`. The stage index is a constant, so
     /// the sum over `j` is unrolled with the tableau's zeros skipped at compile time, and
     /// every slice is cut to length `n` up front so the loop carries no bounds checks (for
@@ -344,31 +403,15 @@ impl ExplicitRk for Work {
         }
         stages!(1 2 3 4 5 6 7 8 9 10 11);
         *evals += STAGES - 1;
-        // bk = Σ bⱼ kⱼ and e₅ = Σ ẽⱼ kⱼ over all 12 stages, in stage order.
-        {
-            let ks: [&[f64]; STAGES] = std::array::from_fn(|j| &self.k[j][..n]);
-            let (bk, e5, yn) = (&mut self.bk[..n], &mut self.e5[..n], &mut self.yn[..n]);
-            for i in 0..n {
-                let (mut b, mut e) = (0.0, 0.0);
-                for j in 0..STAGES {
-                    b += A[STAGES][j] * ks[j][i];
-                    e += E5[j] * ks[j][i];
-                }
-                bk[i] = b;
-                e5[i] = e;
-                yn[i] = y[i] + h * b;
+        let (e5sq, e3sq) = match &opts.atol {
+            Tolerance::Scalar(a) => self.solution_and_error(h, y, opts.rtol, |_| *a),
+            Tolerance::Vector(v) => {
+                let v = &v[..n];
+                self.solution_and_error(h, y, opts.rtol, |i| v[i])
             }
-        }
+        };
         if let Some(index) = first_non_finite(&self.yn) {
             return Trial::NonFinite { index };
-        }
-        let (mut e5sq, mut e3sq) = (0.0, 0.0);
-        let (k0, k8, k11) = (&self.k[0], &self.k[8], &self.k[11]);
-        for i in 0..n {
-            let w = weight(&opts.atol, opts.rtol, i, y[i], self.yn[i]);
-            let e3 = self.bk[i] - BHH[0] * k0[i] - BHH[1] * k8[i] - BHH[2] * k11[i];
-            e3sq += scaled_sq(e3, w);
-            e5sq += scaled_sq(self.e5[i], w);
         }
         let mut deno = e5sq + 0.01 * e3sq;
         if deno <= 0.0 {
@@ -646,6 +689,15 @@ mod tests {
         for q in 0..5 {
             let s: f64 = (0..STAGES).map(|i| E5[i] * C[i].powi(q)).sum();
             assert!(s.abs() < scale, "e5, q = {q}: {s}");
+        }
+    }
+
+    /// `solution_and_error` writes out `Σ bⱼ kⱼ` and `Σ ẽⱼ kⱼ` without stages 2…5.
+    #[test]
+    fn tableau_zeros() {
+        for j in 1..5 {
+            assert_eq!(A[STAGES][j], 0.0, "b[{j}]");
+            assert_eq!(E5[j], 0.0, "e5[{j}]");
         }
     }
 
