@@ -8,6 +8,18 @@
 //!
 //! Prints ratios (times on this shared machine are noisy; ratios of runs interleaved in
 //! one process are not). Medians of several repetitions.
+//!
+//! The second line splits the carrier ratio into step counts (deterministic) and wall time
+//! per step. The two problems take nearly the same steps — the closed loop ~6 % fewer: its
+//! 10 electronics states are smooth, so they dilute the RMS error norm (15 components
+//! instead of 4) more than they add to it — so the whole difference is cost per step: the
+//! closed loop's right-hand side (phase detector, NCO sine and cosine, four demodulators and
+//! filters, PLL, the feedback state `w`) and DOP853's per-component work on 15 states
+//! instead of 4. The comparison is otherwise like for like (same device, tolerances, start
+//! on the steady state, 1 ms calls); one difference is inherent: the open-loop drive phase
+//! is a function of time, so its `cos` can be evaluated ahead of the state it multiplies,
+//! while the NCO phase of the closed loop is a state and its sine and cosine sit on the
+//! chain of dependent operations from one stage to the next.
 
 use solver::gyro::analysis::OperatingPoint;
 use solver::gyro::carrier::CarrierOde;
