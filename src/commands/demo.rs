@@ -187,7 +187,8 @@ pub enum Noise {
     On,
     /// The FMU has it and `--set` turned it off.
     Off,
-    /// The FMU has no noise model (before issue 7): the run is noise-free.
+    /// The FMU declares no noise switch (one built before the noise model): the run is
+    /// noise-free.
     NotModelled,
 }
 
@@ -499,7 +500,7 @@ pub fn summary_text(setup: &LaneChange, o: &Outcome, m: &Metrics) -> String {
         Noise::On => "on".to_owned(),
         Noise::Off => "off (--set EigenGyro.noise=false)".to_owned(),
         Noise::NotModelled => {
-            "off: the EigenGyro model has no noise source yet (issue 7 adds EigenGyro.noise)"
+            "off: this EigenGyro FMU declares no `noise` parameter (an FMU from before the noise model)"
                 .to_owned()
         }
     };
@@ -803,8 +804,10 @@ mod tests {
     /// 9 deg/s peak rate: the gyro follows the car.
     #[test]
     fn the_lane_change_estimate_follows_the_truth() {
+        // Noise-free, the error is the delay's alone and can be checked exactly.
         let mut setup = LaneChange::in_dir(&fmu_dir());
         setup.step = 5e-4;
+        setup.settings = vec![("EigenGyro.noise".into(), "false".into())];
         let mut calls = 0usize;
         let o = co_simulate(&setup, &mut |_| calls += 1).unwrap();
         let t = &o.trace;
@@ -812,7 +815,7 @@ mod tests {
         assert_eq!(calls, t.time.len());
         assert_eq!(o.parameters.scenario, "double_lane_change");
         assert_eq!(o.parameters.fidelity, "envelope");
-        assert_eq!(o.noise, Noise::NotModelled);
+        assert_eq!(o.noise, Noise::Off);
         let m = evaluate(t).unwrap();
 
         let d = o.expected_delay(setup.step);
@@ -861,7 +864,30 @@ mod tests {
         let text = std::fs::read_to_string(&csv).unwrap();
         assert_eq!(text.lines().count(), t.time.len() + 1);
         let text = summary_text(&setup, &o, &m);
-        assert!(text.contains("off: the EigenGyro model has no noise source yet"));
+        assert!(text.contains("off (--set EigenGyro.noise=false)"), "{text}");
+    }
+
+    /// With the default settings the demo turns the gyro's noise on; the error is then the
+    /// white rate noise of the channel: sense-amplifier noise through the 1 kHz filter and the
+    /// 10 kHz hold plus Brownian noise through the 250 Hz pole as well, 0.639 deg/s RMS
+    /// (computed from the PSDs; the fmpy test `test_noise_is_seeded_and_has_the_designed_level`
+    /// derives it), with ~1e4 independent samples here: within a few per cent.
+    #[test]
+    fn the_demo_runs_with_noise_on() {
+        let mut setup = LaneChange::in_dir(&fmu_dir());
+        setup.step = 5e-4;
+        setup.stop = 4.0;
+        let o = co_simulate(&setup, &mut |_| {}).unwrap();
+        assert_eq!(o.noise, Noise::On);
+        let m = evaluate(&o.trace).unwrap();
+        let rms = m.residual_rms.unwrap().to_degrees();
+        assert!((rms / 0.639 - 1.0).abs() < 0.1, "noise RMS {rms} deg/s");
+        // The delay is still found under the noise, to a few per cent.
+        let d = o.expected_delay(setup.step);
+        let fitted = m.delay.unwrap();
+        assert!((fitted - d).abs() < 0.1 * d, "delay {fitted} vs {d}");
+        let text = summary_text(&setup, &o, &m);
+        assert!(text.contains("noise                 on"), "{text}");
     }
 
     #[test]
