@@ -63,7 +63,7 @@ pub const DEFAULT_SETTINGS: &[(&str, &str)] = &[
     ("EigenGyro.fidelity", "envelope"),
 ];
 
-/// The gyro's noise switch (issue 7): `(instance, Boolean parameter)`. Set to `true`
+/// The gyro's noise switch: `(instance, Boolean parameter)`. Set to `true`
 /// when the FMU has it; today's FMU does not, see [`Noise::NotModelled`].
 pub const NOISE_PARAMETER: (&str, &str) = (GYRO, "noise");
 
@@ -405,7 +405,7 @@ pub fn co_simulate(
         Some((_, v)) if matches!(v.trim(), "false" | "0") => Noise::Off,
         Some(_) => Noise::On,
         None => {
-            // The place issue 7 fills: the demo runs with the gyro's noise on.
+            // The demo runs with the gyro's noise on unless told otherwise.
             sim.set(&noise_name, "true")?;
             Noise::On
         }
