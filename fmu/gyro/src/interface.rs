@@ -128,7 +128,15 @@ initialization: <code>rate_estimate</code>, <code>quadrature_estimate</code>. Wi
 alpha/tuning inputs are ignored (the applied values are the calculated parameters \
 <code>applied_alpha_in</code>, <code>applied_alpha_out</code>, <code>applied_tuning_gain</code>). With \
 <code>start_locked</code> (default) the gyro starts at its steady operating point. <code>fidelity</code> \
-selects the averaged envelope model (default, fast) or the full 3.15 MHz carrier model.</p>";
+selects the averaged envelope model (default, fast) or the full 3.15 MHz carrier model.</p>\n<p><code>noise</code> \
+(off by default) turns on seeded noise: Brownian force noise of one-sided PSD 4 k_B T C on the modes, the \
+sense amplifier's input current noise <code>sense_current_noise</code> (A/sqrt(Hz), one-sided; the default gives \
+an angle random walk of 0.86 deg/sqrt(h)), a flicker bias <code>bias_instability</code> (default 125 deg/h) and \
+1/f demodulation phase noise <code>nco_phase_noise</code>, which turns residual quadrature into bias flicker. \
+White sources are drawn on a fixed grid (<code>noise_sample_rate</code>, 10 kHz) as interval averages; the same \
+<code>seed</code> gives the same outputs bit for bit on any communication steps over that grid, and the \
+generator state is part of the FMU state. Sample <code>rate_estimate</code> at 0.1 ms or faster (or average it) \
+for Allan deviations: coarser point samples alias the 1 kHz filter band.</p>";
 
 /// Shorthand for the table entries.
 type V = Variable<EigenGyro>;
