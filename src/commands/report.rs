@@ -8,7 +8,8 @@
 //! | figure | how |
 //! |---|---|
 //! | scale factor | slope of the simulated settled in-phase current against 11 constant rates (Fig. 5a) |
-//! | bandwidths, motional resistance, quadrature reduction, split, TCF | [`solver::gyro::analyze`] (modal analysis, complex solves) |
+//! | rate bandwidth | simulated rate-frequency sweep of the closed loop, −3 dB point by bisection ([`figures::rate_sweep`]); the analysis value next to it |
+//! | mechanical bandwidth, motional resistance, quadrature reduction, split, TCF | [`solver::gyro::analyze`] (modal analysis, complex solves) |
 //! | Brownian noise-equivalent rate | ≥ 1 h envelope run with only Brownian noise: the −1/2 line of its ADEV at τ = 1 s, `N`, as the one-sided density `√2 N` |
 //! | ARW, bias instability | ≥ 1 h run with every default noise source: three-term fit of the ADEV (white and flicker are of similar size near τ = 1 s, so no region is one term alone) |
 //! | bias instability vs resolution and phase noise | 60 s runs with only the NCO phase noise, next to `|Ω_q| √(π S_φ(1 Hz))` |
@@ -154,6 +155,7 @@ pub struct Results {
     device: solver::gyro::Figures,
     sf_closed_form_na_per_dps: f64,
     sf_line: figures::ScaleFactorLine,
+    rate_sweep: figures::RateSweep,
     brownian: figures::BrownianRead,
     all_noise: figures::AllNoiseRead,
     resolution_study: Vec<figures::StudyPoint>,
@@ -188,10 +190,13 @@ pub fn table(r: &Results) -> Vec<Row> {
             key: "bandwidth_hz",
             figure: "mode-matched rate bandwidth",
             paper: "≈ 250 (f0/2Q)",
-            model: d.bandwidth_hz,
+            model: r.rate_sweep.bandwidth_hz,
             unit: "Hz",
             tolerance: Tolerance::Relative { target: 250.0, rel: 0.03 },
-            how: "analysis: first modulation frequency where the rate transfer falls to 1/√2".into(),
+            how: format!(
+                "simulated rate-frequency sweep of the closed loop (envelope, sinusoidal rate, single-bin DFT): −3 dB point by bisection, ±0.5 Hz; the analysis of the rate transfer gives {:.2} Hz (the 1 kHz output filter takes ~0.2 % off the gain at 250 Hz)",
+                d.bandwidth_hz
+            ),
             quick: false,
         },
         Row {
@@ -333,6 +338,7 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
     let thermal = figures::thermal()?;
     eprintln!("report: scale-factor line and the Fig. 5b rate sequence");
     let sf_line = figures::scale_factor_line()?;
+    let rate_sweep = figures::rate_sweep()?;
     let response = figures::time_response(&plan)?;
 
     let all = GyroConfig {
@@ -414,6 +420,7 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
         device,
         sf_closed_form_na_per_dps,
         sf_line,
+        rate_sweep,
         brownian,
         all_noise,
         resolution_study,
@@ -447,6 +454,16 @@ pub fn figures_json(r: &Results, rows: &[Row], wall_s: f64) -> Value {
     let d = &r.device;
     let a = &r.all_noise;
     m.insert("eigenfrequencies_hz".into(), json!(d.eigenfrequencies_hz));
+    m.insert("bandwidth_analysis_hz".into(), json!(d.bandwidth_hz));
+    m.insert(
+        "rate_sweep".into(),
+        json!(r
+            .rate_sweep
+            .points
+            .iter()
+            .map(|(f, g)| json!({"frequency_hz": f, "gain": g}))
+            .collect::<Vec<_>>()),
+    );
     m.insert(
         "scale_factor_analysis_nA_per_dps".into(),
         json!(d.scale_factor_na_per_dps),

@@ -464,6 +464,68 @@ pub fn scale_factor_line() -> Result<ScaleFactorLine, ReportError> {
     })
 }
 
+/// The closed-loop rate-frequency response: gains of a simulated sweep and the −3 dB
+/// frequency found by bisection on simulated gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RateSweep {
+    /// `(modulation frequency (Hz), gain of rate_estimate / rate)`.
+    pub points: Vec<(f64, f64)>,
+    /// Where the simulated gain crosses `1/√2` (Hz).
+    pub bandwidth_hz: f64,
+}
+
+/// Gain of the noiseless envelope closed loop's `rate_estimate` for a 10 deg/s sinusoidal
+/// rate at `f` (Hz): 20 µs steps, 8 rate-channel time constants (5.1 ms) of settling, then a
+/// single-bin DFT over whole periods (at least two, and at least 4 ms).
+pub fn rate_gain(f: f64) -> Result<f64, ReportError> {
+    let h = 2e-5;
+    let w = TAU * f;
+    let amp = 10f64.to_radians();
+    let periods = (f * 4e-3).ceil().max(2.0);
+    let settle = 8.0 * 0.637e-3;
+    let span = settle + periods / f;
+    let mut g = Gyro::new(GyroConfig::default(), Inputs::default())?;
+    let steps = (span / h).ceil() as usize;
+    let (mut re, mut im, mut n) = (0.0, 0.0, 0.0);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        g.set_input(Input::Rate, amp * (w * t).sin())?;
+        g.advance(h)?;
+        let t1 = t + h;
+        if t1 > span - periods / f + 0.5 * h {
+            let y = g.outputs().rate_estimate;
+            re += y * (w * t1).sin();
+            im += y * (w * t1).cos();
+            n += 1.0;
+        }
+    }
+    Ok(2.0 * re.hypot(im) / n / amp)
+}
+
+/// A simulated sweep at log-spaced frequencies from 10 Hz to 2 kHz, and the −3 dB point by
+/// bisection between 150 and 400 Hz (eight halvings: ±0.5 Hz).
+pub fn rate_sweep() -> Result<RateSweep, ReportError> {
+    let mut points = Vec::new();
+    for k in 0..12 {
+        let f = 10.0 * 200f64.powf(k as f64 / 11.0);
+        points.push((f, rate_gain(f)?));
+    }
+    let target = std::f64::consts::FRAC_1_SQRT_2;
+    let (mut lo, mut hi) = (150.0, 400.0);
+    for _ in 0..8 {
+        let mid = 0.5 * (lo + hi);
+        if rate_gain(mid)? > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(RateSweep {
+        points,
+        bandwidth_hz: 0.5 * (lo + hi),
+    })
+}
+
 /// One segment of the paper's rate sequence: `A sin(2π f (t − t₀))` for `cycles` periods.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
