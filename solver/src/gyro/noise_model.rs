@@ -7,7 +7,7 @@
 //!
 //! | source | parameter | model |
 //! |---|---|---|
-//! | Brownian (thermomechanical) force | always on with `noise` | force `f(t)` on Eq. 2 with PSD matrix `4 k_B T C` (N²/Hz), `T` the die temperature, `C` the damping matrix (fluctuation–dissipation; `4 k_B T c` on each mode when `C` is diagonal) |
+//! | Brownian (thermomechanical) force | `brownian_noise` (on with `noise`) | force `f(t)` on Eq. 2 with PSD matrix `4 k_B T C` (N²/Hz), `T` the die temperature, `C` the damping matrix (fluctuation–dissipation; `4 k_B T c` on each mode when `C` is diagonal); `T` and `C` are taken at the start of each communication step |
 //! | sense-amplifier current noise | `sense_current_noise` `√S_i` (A/√Hz) | white current added to the sense current before demodulation |
 //! | flicker bias | `bias_instability` `B` (rad/s) | 1/f noise of the sense channel's baseband (demodulator, ADC) referred to the rate: PSD `h₋₁/f` with `h₋₁ = B²/π`, whose Allan floor is `0.664 B` |
 //! | NCO phase noise | `nco_phase_noise` `S_φ(1 Hz)` (rad²/Hz) | 1/f phase jitter `φ_n(t)` (PSD `S_φ(1 Hz)/f`) between the sense current and its demodulation reference |
