@@ -4,7 +4,7 @@
 //! | figure | how |
 //! |---|---|
 //! | eigenfrequencies, eigen axis, split | modal analysis of `(M, K)` |
-//! | best `α_in`, `α_out`, tuning gain, split after tuning | [`calibrate`](super::calibrate) |
+//! | best `α_in`, `α_out`, tuning gain, split after tuning | [`calibrate`](mod@super::calibrate) |
 //! | quadrature reduction | `|Y_s|` at the drive resonance, `α = 1` against the calibrated `α` (no tuning, `Ω = 0`) |
 //! | scale factor | `V_d · H(0)`, the in-phase sense current per rad/s at the drive resonance |
 //! | rate bandwidth | first `ω_m` with `|H(ω_m)| = |H(0)|/√2` |
@@ -98,7 +98,7 @@ pub struct OperatingPoint {
 impl OperatingPoint {
     /// The drive resonance of `model` at `setting`, found next to the natural frequency of the
     /// drive mode (its first-order shifted eigenvalue under tuning, see
-    /// [`calibrate`](super::calibrate)).
+    /// [`calibrate`](fn@super::calibrate::calibrate)).
     pub fn new(
         model: &DeviceModel,
         setting: Setting,

@@ -39,7 +39,7 @@
 //! mismatch, filter and loop dynamics.
 //!
 //! The envelope system is linear except for the PLL and the bilinear `Ω G` terms, so it is
-//! propagated exponentially ([`propagator`](super::propagator)): each communication step is
+//! propagated exponentially ([`propagator`]): each communication step is
 //! split into `⌈h / 1 ms⌉` equal substeps, each an exponential Rosenbrock–Euler step with
 //! a cached linear operator (the Jacobian at an earlier state, recomputed when the substep
 //! size changes or the step's error test fails) and a nonlinear correction whose size is

@@ -27,7 +27,7 @@
 //! - [`params`]: device parameters, defaults (the paper's device), validation, derived values.
 //! - [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
 //! - [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
-//! - [`calibrate`]: closed-form eigenmode coefficients and tuning gain from modal analysis.
+//! - [`calibrate`](mod@calibrate): closed-form eigenmode coefficients and tuning gain from modal analysis.
 //! - [`response`]: frequency responses, resonance tracking, rate response by sidebands.
 //! - [`analysis`]: the device figures (scale factor, bandwidths, quadrature, TCF, …).
 //! - [`carrier`]: the carrier-level time-domain ODE of the mechanical part.

@@ -40,12 +40,12 @@
 //! its `φ`s at the current state and tries once more; if that fails too, or the PLL is
 //! not locked (`|θ| ≥ 0.1` rad or drive amplitude below half its calibrated value — lock
 //! acquisition is far from linear), the caller integrates the substep with its adaptive
-//! integrator, and after a failed retry it does so for the next [`COOLDOWN`] substeps before
+//! integrator, and after a failed retry it does so for the next `COOLDOWN` (8) substeps before
 //! trying the exponential step again.
 //!
 //! # φ-functions
 //! In coordinates scaled by the tolerance scales (`X = h S⁻¹ L S`), `φ₂(X/2ˢ)` by its Taylor
-//! series to degree [`TAYLOR_DEGREE`] with `‖X/2ˢ‖₁ ≤ ½` (truncation below `2⁻¹³/15! ≈ 1e-16`),
+//! series to degree `TAYLOR_DEGREE` (12) with `‖X/2ˢ‖₁ ≤ ½` (truncation below `2⁻¹³/15! ≈ 1e-16`),
 //! `φ₁ = I + Xφ₂`, `φ₀ = I + Xφ₁`, then `s` doublings
 //!
 //! ```text
