@@ -1,5 +1,5 @@
 //! What the variable table says to the outside: the typed `modelDescription.xml`
-//! ([`model_description`]) and the HTML documentation ([`documentation_html`]).
+//! ([`model_description`](fn@model_description)) and the HTML documentation ([`documentation_html`]).
 //!
 //! # Model structure
 //! * `Outputs`: every output, in table order, with the inputs of its `depends_on`
