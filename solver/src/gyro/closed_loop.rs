@@ -672,6 +672,18 @@ pub struct Gyro {
     propagator: Propagator,
     exponential: bool,
     noise: Option<NoiseBank>,
+    /// The step's device matrices for the last temperature and setting seen by
+    /// [`advance`](Self::advance) (derived data: not serialized, rebuilt on demand).
+    mech_cache: Option<MechCache>,
+}
+
+/// Device matrices (and the Brownian force factor) at one temperature and setting.
+#[derive(Debug, Clone, Copy)]
+struct MechCache {
+    temperature: f64,
+    setting: Setting,
+    mech: Mech,
+    force_l: [[f64; 2]; 2],
 }
 
 const ZERO_INPUTS: Inputs = Inputs {
@@ -859,6 +871,7 @@ impl Gyro {
             propagator: Propagator::new(env_atol, rtol),
             exponential: true,
             noise,
+            mech_cache: None,
         })
     }
 
@@ -961,13 +974,43 @@ impl Gyro {
         }
     }
 
+    /// Device matrices and Brownian force factor at the inputs `u`: from the cache when the
+    /// temperature and setting are those it holds, else computed.
+    fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
+        let setting = self.setting_for(u);
+        if let Some(c) = &self.mech_cache {
+            if c.temperature == u.temperature && c.setting == setting {
+                return Ok(*c);
+            }
+        }
+        let eq = self.gyro.eq2(u.temperature)?;
+        let theta = self.gyro.params().electrode_pair_angle_deg;
+        let mech = Mech::new(&eq, theta, &setting);
+        let force_l = match &self.noise {
+            Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
+                .ok_or_else(|| {
+                    GyroError::parameter(
+                        "cross_damping_ppm",
+                        self.config.device.cross_damping_ppm,
+                        "the damping matrix must be positive definite for Brownian noise",
+                    )
+                })?,
+            _ => [[0.0; 2]; 2],
+        };
+        Ok(MechCache {
+            temperature: u.temperature,
+            setting,
+            mech,
+            force_l,
+        })
+    }
+
     fn step_model(&self) -> Result<StepModel, GyroError> {
         let el = &self.config.electronics;
         let u = self.inputs;
         let d = self.d_inputs;
-        let eq = self.gyro.eq2(u.temperature)?;
         let theta = self.gyro.params().electrode_pair_angle_deg;
-        let mech = Mech::new(&eq, theta, &self.setting_for(&u));
+        let MechCache { mech, force_l, .. } = self.mech_for(&u)?;
         let aligned = el.auto_align;
         let varying_mech = d.temperature != 0.0
             || (!aligned && (d.alpha_in != 0.0 || d.alpha_out != 0.0 || d.tuning_gain != 0.0));
@@ -980,17 +1023,6 @@ impl Gyro {
             ));
         }
         let ps = el.sense_phase_deg.to_radians();
-        let force_l = match &self.noise {
-            Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
-                .ok_or_else(|| {
-                    GyroError::parameter(
-                        "cross_damping_ppm",
-                        self.config.device.cross_damping_ppm,
-                        "the damping matrix must be positive definite for Brownian noise",
-                    )
-                })?,
-            _ => [[0.0; 2]; 2],
-        };
         Ok(StepModel {
             gyro: self.gyro,
             mech,
@@ -1022,6 +1054,7 @@ impl Gyro {
             ));
         }
         self.inputs.at(&self.d_inputs, h).validate()?;
+        self.mech_cache = Some(self.mech_for(&self.inputs)?);
         let model = self.step_model()?;
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
@@ -1550,6 +1583,7 @@ impl Gyro {
             propagator,
             exponential,
             noise: bank,
+            mech_cache: None,
         })
     }
 }
