@@ -11,7 +11,9 @@ use std::path::PathBuf;
 
 use model_description::types::BaseType;
 
-use crate::ffi::Fmi2Status;
+use crate::ffi::{
+    Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FATAL, FMI2_OK, FMI2_PENDING, FMI2_WARNING,
+};
 use crate::logger::LogMessage;
 
 /// A successful `fmi2Status`.
@@ -67,12 +69,12 @@ pub(crate) enum Classified {
 
 pub(crate) fn classify(status: Fmi2Status) -> Classified {
     match status {
-        0 => Classified::Success(Status::Ok),
-        1 => Classified::Success(Status::Warning),
-        2 => Classified::Failure(FailureStatus::Discard),
-        3 => Classified::Failure(FailureStatus::Error),
-        4 => Classified::Failure(FailureStatus::Fatal),
-        5 => Classified::Success(Status::Pending),
+        FMI2_OK => Classified::Success(Status::Ok),
+        FMI2_WARNING => Classified::Success(Status::Warning),
+        FMI2_DISCARD => Classified::Failure(FailureStatus::Discard),
+        FMI2_ERROR => Classified::Failure(FailureStatus::Error),
+        FMI2_FATAL => Classified::Failure(FailureStatus::Fatal),
+        FMI2_PENDING => Classified::Success(Status::Pending),
         other => Classified::Unknown(other),
     }
 }

@@ -46,8 +46,23 @@ pub type Fmi2StatusKind = c_int;
 pub const FMI2_TRUE: Fmi2Boolean = 1;
 /// `fmi2False`.
 pub const FMI2_FALSE: Fmi2Boolean = 0;
+/// `fmi2ModelExchange` in `fmi2Type`.
+pub const FMI2_MODEL_EXCHANGE: Fmi2Type = 0;
 /// `fmi2CoSimulation` in `fmi2Type`.
 pub const FMI2_CO_SIMULATION: Fmi2Type = 1;
+
+/// `fmi2OK`.
+pub const FMI2_OK: Fmi2Status = 0;
+/// `fmi2Warning`.
+pub const FMI2_WARNING: Fmi2Status = 1;
+/// `fmi2Discard`.
+pub const FMI2_DISCARD: Fmi2Status = 2;
+/// `fmi2Error`.
+pub const FMI2_ERROR: Fmi2Status = 3;
+/// `fmi2Fatal`.
+pub const FMI2_FATAL: Fmi2Status = 4;
+/// `fmi2Pending`.
+pub const FMI2_PENDING: Fmi2Status = 5;
 
 /// `fmi2CallbackLogger`: `void (*)(env, instanceName, status, category, message, ...)`.
 pub type Fmi2CallbackLogger = unsafe extern "C" fn(
@@ -103,6 +118,22 @@ macro_rules! fmi2_functions {
         }
 
         impl Fmi2Functions {
+            /// The exported names of every function in the table: the FMI 2.0 common
+            /// and Co-Simulation API (required first, then the optional ones).
+            pub const SYMBOLS: &'static [&'static str] = &[$($rsym,)* $($osym,)*];
+
+            /// The optional functions (see the module docs) that the library does not
+            /// export, by exported name.
+            pub fn absent(&self) -> Vec<&'static str> {
+                let mut absent = Vec::new();
+                $(
+                    if self.$oname.is_none() {
+                        absent.push($osym);
+                    }
+                )*
+                absent
+            }
+
             /// Resolve every function from `library`. Required symbols that are
             /// missing are collected and returned together, by name.
             ///
@@ -221,5 +252,25 @@ fmi2_functions! {
         get_directional_derivative: "fmi2GetDirectionalDerivative" if provides_directional_derivative
             => fn(Fmi2Component, *const Fmi2ValueReference, usize, *const Fmi2ValueReference,
                   usize, *const Fmi2Real, *mut Fmi2Real) -> Fmi2Status;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Fmi2Functions;
+
+    #[test]
+    fn the_table_names_the_34_distinct_fmi2_cosimulation_functions() {
+        let mut names = Fmi2Functions::SYMBOLS.to_vec();
+        assert!(names.iter().all(|n| n.starts_with("fmi2")), "{names:?}");
+        names.sort_unstable();
+        names.dedup();
+        // fmi2FunctionTypes.h declares 25 functions common to both interfaces (10 life
+        // cycle and platform, 8 get/set, 6 FMU state, 1 directional derivative) and 9
+        // for Co-Simulation (2 input/output derivatives, doStep, cancelStep, 5 status).
+        assert_eq!(names.len(), 34);
+        for required in ["fmi2Instantiate", "fmi2DoStep", "fmi2GetStringStatus"] {
+            assert!(names.contains(&required), "{required}");
+        }
     }
 }

@@ -33,7 +33,7 @@ use crate::ffi::{
     FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE,
 };
 use crate::fmu::Loaded;
-use crate::logger::{self, Echo, LogMessage, LogSink};
+use crate::logger::{Echo, LogMessage, MessageLog};
 use crate::value::Value;
 
 /// Messages quoted in an error when the FMU logged nothing during the failing call.
@@ -118,7 +118,7 @@ pub struct Instance {
     last_status: Status,
     last_call_from: u64,
     states: Vec<Fmi2FmuState>,
-    sink: Box<LogSink>,
+    log: MessageLog,
     /// Kept alive for the FMU, which may hold on to the pointer until it is freed.
     _callbacks: Box<Fmi2CallbackFunctions>,
     loaded: Arc<Loaded>,
@@ -186,16 +186,10 @@ impl Instance {
             .map_err(|_| nul("GUID", &loaded.description.guid))?;
         let uri = CString::new(loaded.resource_uri.as_str())
             .map_err(|_| nul("resource URI", &loaded.resource_uri))?;
-        let sink = Box::new(LogSink::new(options.echo));
-        let callbacks = Box::new(Fmi2CallbackFunctions {
-            logger: Some(logger::logger_callback()),
-            allocate_memory: Some(logger::allocate_callback()),
-            free_memory: Some(logger::free_callback()),
-            step_finished: None,
-            component_environment: (&*sink as *const LogSink).cast_mut().cast(),
-        });
+        let log = MessageLog::new(options.echo);
+        let callbacks = Box::new(log.callbacks());
         // SAFETY: every pointer argument is a live NUL-terminated string or the boxed
-        // callback struct, which the instance keeps (with the sink it points to)
+        // callback struct, which the instance keeps (with the log it points to)
         // until after fmi2FreeInstance.
         let component = unsafe {
             (loaded.functions.instantiate)(
@@ -211,7 +205,7 @@ impl Instance {
         let Some(component) = NonNull::new(component) else {
             return Err(HostError::Instantiate {
                 instance: name.to_owned(),
-                messages: sink.take(),
+                messages: log.take(),
             });
         };
         Ok(Instance {
@@ -223,7 +217,7 @@ impl Instance {
             last_status: Status::Ok,
             last_call_from: 0,
             states: Vec::new(),
-            sink,
+            log,
             _callbacks: callbacks,
             loaded,
         })
@@ -263,28 +257,33 @@ impl Instance {
     /// The messages the FMU logged, oldest first (the last
     /// [`MESSAGE_CAPACITY`](crate::logger::MESSAGE_CAPACITY) are kept).
     pub fn messages(&self) -> Vec<LogMessage> {
-        self.sink.messages()
+        self.log.messages()
     }
 
     /// The messages the FMU logged during the most recent call made through this
     /// instance (e.g. the text of a Warning).
     pub fn last_call_messages(&self) -> Vec<LogMessage> {
-        self.sink.since(self.last_call_from)
+        self.log.since(self.last_call_from)
     }
 
     /// Remove and return the stored messages.
     pub fn take_messages(&self) -> Vec<LogMessage> {
-        self.sink.take()
+        self.log.take()
     }
 
-    fn functions(&self) -> &Fmi2Functions {
+    /// The raw function table of the FMU this instance belongs to (the same as
+    /// [`Fmu::functions`](crate::Fmu::functions)), for use with
+    /// [`component_ptr`](Self::component_ptr).
+    pub fn functions(&self) -> &Fmi2Functions {
         &self.loaded.functions
     }
 
     /// The raw `fmi2Component` of this instance, for calling [`Fmu::functions`](crate::Fmu::functions) directly
     /// (e.g. in a benchmark of the C API without the importer's bookkeeping). Using it is
     /// `unsafe`: the pointer is valid while this `Instance` lives, and calls made with it
-    /// bypass the state tracking of this wrapper.
+    /// bypass the state tracking of this wrapper. What the FMU logs during such calls
+    /// is stored all the same ([`messages`](Self::messages)). Drop still frees the
+    /// component, and terminates it only if this wrapper saw it initialized.
     pub fn component_ptr(&self) -> Fmi2Component {
         self.component()
     }
@@ -310,7 +309,7 @@ impl Instance {
             }
             _ => {}
         }
-        let from = self.sink.next_sequence();
+        let from = self.log.next_sequence();
         self.last_call_from = from;
         let code = f(&self.loaded.functions, self.component.as_ptr());
         match classify(code) {
@@ -326,7 +325,7 @@ impl Instance {
                     instance: self.name.clone(),
                     function,
                     status,
-                    messages: self.sink.since_or_last(from, FALLBACK_MESSAGES),
+                    messages: self.log.since_or_last(from, FALLBACK_MESSAGES),
                 })
             }
             Classified::Unknown(code) => {
@@ -976,7 +975,7 @@ impl Drop for Instance {
             unsafe { (f.terminate)(c) };
         }
         // SAFETY: the component is live; nothing uses it after this. The callback
-        // struct and the sink are dropped only after this call returns.
+        // struct and the log are dropped only after this call returns.
         unsafe { (f.free_instance)(c) };
         self.loaded.live_instances.fetch_sub(1, Ordering::AcqRel);
     }

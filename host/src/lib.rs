@@ -11,6 +11,13 @@
 //!   terminate-and-free on drop. The FMU's printf-style log messages are formatted by
 //!   a small C shim (`c/logger.c`) and stored per instance ([`logger`]), so errors
 //!   quote the FMU's own words.
+//! * **Raw C API.** For callers that must step outside what the typed wrappers
+//!   allow — conformance tests passing NULL or foreign pointers, wrong value
+//!   references or out-of-state calls, benchmarks of the bare C calls —
+//!   [`Fmu::functions`] is the resolved function table and
+//!   [`Instance::component_ptr`] the component; [`MessageLog`] is the per-instance
+//!   message store with its `fmi2CallbackFunctions`, for an `fmi2Instantiate` made
+//!   by hand with any arguments.
 //! * **Master.** [`master::CoSimulation`] runs several instances together: connections
 //!   by variable name, Jacobi or Gauss–Seidel ordering, fixed or variable
 //!   communication steps, start values and parameters before initialization, output
@@ -42,7 +49,7 @@ pub mod value;
 pub use error::{FailureStatus, HostError, Status};
 pub use fmu::Fmu;
 pub use instance::{FmuState, Instance, InstanceOptions, Phase, ReportedStatus, StatusKind};
-pub use logger::{Echo, LogMessage};
+pub use logger::{Echo, LogMessage, MessageLog};
 pub use master::{
     CoSimulation, CsvRecorder, Experiment, MasterError, MemoryRecorder, Ordering, Recorder,
     RunSummary, StepControl, WarningEvent,

@@ -11,13 +11,20 @@
 //!
 //! `allocateMemory`/`freeMemory` are the C library's `calloc`/`free`, as the
 //! standard asks (zero-initialised memory).
+//!
+//! [`MessageLog`] is that store on its own, with the callback struct that points to
+//! it: every [`Instance`](crate::Instance) has one, and a caller of the raw
+//! function table ([`Fmu::functions`](crate::Fmu::functions)) can pass its
+//! [`callbacks`](MessageLog::callbacks) to `fmi2Instantiate` itself — with any
+//! arguments, including ones the typed importer never sends (a wrong GUID, a NULL
+//! name, Model Exchange) — and read what the FMU logged per instance.
 
 use std::collections::VecDeque;
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::fmt;
 use std::sync::Mutex;
 
-use crate::ffi::{Fmi2CallbackAllocateMemory, Fmi2CallbackFreeMemory, Fmi2CallbackLogger};
+use crate::ffi::Fmi2CallbackFunctions;
 
 extern "C" {
     /// The variadic logger of `c/logger.c`.
@@ -31,21 +38,6 @@ extern "C" {
     );
     fn calloc(count: usize, size: usize) -> *mut c_void;
     fn free(ptr: *mut c_void);
-}
-
-/// The `logger` member of `fmi2CallbackFunctions`.
-pub(crate) fn logger_callback() -> Fmi2CallbackLogger {
-    fmi_host_logger
-}
-
-/// The `allocateMemory` member: `calloc`.
-pub(crate) fn allocate_callback() -> Fmi2CallbackAllocateMemory {
-    calloc
-}
-
-/// The `freeMemory` member: `free`.
-pub(crate) fn free_callback() -> Fmi2CallbackFreeMemory {
-    free
 }
 
 /// Messages kept per instance; older ones are dropped.
@@ -126,7 +118,7 @@ struct LogState {
 /// The per-instance `componentEnvironment`. `#[repr(C)]` with the sink function
 /// first: that is the layout `c/logger.c` reads (`struct fmi_host_env`).
 #[repr(C)]
-pub(crate) struct LogSink {
+struct LogSink {
     sink: SinkFn,
     echo: Echo,
     state: Mutex<LogState>,
@@ -139,7 +131,7 @@ impl fmt::Debug for LogSink {
 }
 
 impl LogSink {
-    pub(crate) fn new(echo: Echo) -> Self {
+    fn new(echo: Echo) -> Self {
         LogSink {
             sink: forward,
             echo,
@@ -153,13 +145,13 @@ impl LogSink {
     }
 
     /// The sequence number the next message will get.
-    pub(crate) fn next_sequence(&self) -> u64 {
+    fn next_sequence(&self) -> u64 {
         self.state().next_sequence
     }
 
     /// Messages with a sequence number `>= from`; if there are none, the last
     /// `fallback` messages.
-    pub(crate) fn since_or_last(&self, from: u64, fallback: usize) -> Vec<LogMessage> {
+    fn since_or_last(&self, from: u64, fallback: usize) -> Vec<LogMessage> {
         let new = self.since(from);
         if !new.is_empty() {
             return new;
@@ -170,7 +162,7 @@ impl LogSink {
     }
 
     /// Messages with a sequence number `>= from`.
-    pub(crate) fn since(&self, from: u64) -> Vec<LogMessage> {
+    fn since(&self, from: u64) -> Vec<LogMessage> {
         let state = self.state();
         state
             .messages
@@ -181,12 +173,12 @@ impl LogSink {
     }
 
     /// The stored messages, oldest first.
-    pub(crate) fn messages(&self) -> Vec<LogMessage> {
+    fn messages(&self) -> Vec<LogMessage> {
         self.state().messages.iter().cloned().collect()
     }
 
     /// Remove and return the stored messages, oldest first.
-    pub(crate) fn take(&self) -> Vec<LogMessage> {
+    fn take(&self) -> Vec<LogMessage> {
         self.state().messages.drain(..).collect()
     }
 
@@ -213,6 +205,87 @@ impl LogSink {
             state.messages.pop_front();
         }
         state.messages.push_back(m);
+    }
+}
+
+/// The messages an FMU instance logs, and the `fmi2CallbackFunctions` that send them
+/// here.
+///
+/// The store is on the heap, so a `MessageLog` may move while an FMU holds the
+/// environment pointer of its [`callbacks`](Self::callbacks); it must not be dropped
+/// before the `fmi2FreeInstance` of every component instantiated with them. The last
+/// [`MESSAGE_CAPACITY`] messages are kept.
+///
+/// ```
+/// use fmi_host::{Echo, MessageLog};
+///
+/// let log = MessageLog::new(Echo::Silent);
+/// let callbacks = log.callbacks();
+/// // SAFETY: the logger is the C shim; the environment is `log`'s store, which outlives
+/// // the call; the strings are NUL-terminated and the format has one `%d` argument.
+/// unsafe {
+///     (callbacks.logger.expect("logger"))(
+///         callbacks.component_environment,
+///         c"a".as_ptr(),
+///         1,
+///         c"logStatusWarning".as_ptr(),
+///         c"%d%% done".as_ptr(),
+///         50,
+///     );
+/// }
+/// let m = log.take();
+/// assert_eq!((m[0].instance.as_str(), m[0].message.as_str()), ("a", "50% done"));
+/// assert!(log.messages().is_empty());
+/// ```
+#[derive(Debug)]
+pub struct MessageLog {
+    sink: Box<LogSink>,
+}
+
+impl MessageLog {
+    /// An empty log; `echo` selects the messages also written to standard error.
+    pub fn new(echo: Echo) -> Self {
+        MessageLog {
+            sink: Box::new(LogSink::new(echo)),
+        }
+    }
+
+    /// Callbacks for `fmi2Instantiate`: the formatting logger (the C shim), `calloc`
+    /// and `free`, no `stepFinished`, and this log as `componentEnvironment`.
+    pub fn callbacks(&self) -> Fmi2CallbackFunctions {
+        Fmi2CallbackFunctions {
+            logger: Some(fmi_host_logger),
+            allocate_memory: Some(calloc),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: (&*self.sink as *const LogSink).cast_mut().cast(),
+        }
+    }
+
+    /// The stored messages, oldest first.
+    pub fn messages(&self) -> Vec<LogMessage> {
+        self.sink.messages()
+    }
+
+    /// Remove and return the stored messages, oldest first.
+    pub fn take(&self) -> Vec<LogMessage> {
+        self.sink.take()
+    }
+
+    /// The sequence number the next message will get.
+    pub(crate) fn next_sequence(&self) -> u64 {
+        self.sink.next_sequence()
+    }
+
+    /// Messages with a sequence number `>= from`.
+    pub(crate) fn since(&self, from: u64) -> Vec<LogMessage> {
+        self.sink.since(from)
+    }
+
+    /// Messages with a sequence number `>= from`; if there are none, the last
+    /// `fallback` messages.
+    pub(crate) fn since_or_last(&self, from: u64, fallback: usize) -> Vec<LogMessage> {
+        self.sink.since_or_last(from, fallback)
     }
 }
 
@@ -257,4 +330,74 @@ unsafe extern "C" fn forward(
         };
         sink.push(instance, status, category, message);
     }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Call the logger of `log`'s callbacks as an FMU would, with one `%s` argument.
+    fn log_s(log: &MessageLog, status: c_int, format: &CStr, arg: &CStr) {
+        let cb = log.callbacks();
+        let logger = cb.logger.expect("MessageLog sets a logger");
+        // SAFETY: the shim with `log`'s store as environment; NUL-terminated strings;
+        // `format` takes at most one `%s`.
+        unsafe {
+            logger(
+                cb.component_environment,
+                c"inst".as_ptr(),
+                status,
+                c"logAll".as_ptr(),
+                format.as_ptr(),
+                arg.as_ptr(),
+            );
+        }
+    }
+
+    #[test]
+    fn callbacks_format_the_message_and_keep_percent_signs_of_arguments() {
+        let log = MessageLog::new(Echo::Silent);
+        log_s(&log, 3, c"bad value `%s`", c"%n%n%s");
+        log_s(&log, 0, c"100%% %s", c"done");
+        let m = log.messages();
+        assert_eq!(m.len(), 2);
+        assert_eq!(m[0].message, "bad value `%n%n%s`");
+        assert_eq!((m[0].status_name(), m[0].sequence), ("Error", 0));
+        assert_eq!(m[1].message, "100% done");
+        assert_eq!(
+            (m[1].instance.as_str(), m[1].category.as_str()),
+            ("inst", "logAll")
+        );
+        // take empties the store; sequence numbers go on.
+        assert_eq!(log.take(), m);
+        assert!(log.messages().is_empty());
+        log_s(&log, 1, c"%s", c"again");
+        assert_eq!(log.take()[0].sequence, 2);
+    }
+
+    #[test]
+    fn long_messages_are_formatted_whole_and_old_ones_dropped_beyond_capacity() {
+        let log = MessageLog::new(Echo::Silent);
+        // Longer than the shim's 512-byte first buffer: formatted again on the heap.
+        let long = std::ffi::CString::new("x".repeat(2000)).expect("no NUL");
+        log_s(&log, 0, c"<%s>", &long);
+        assert_eq!(log.messages()[0].message.len(), 2002);
+        for _ in 0..MESSAGE_CAPACITY {
+            log_s(&log, 0, c"%s", c"filler");
+        }
+        let m = log.take();
+        assert_eq!(m.len(), MESSAGE_CAPACITY);
+        assert_eq!(m[0].sequence, 1, "the oldest message was dropped");
+    }
+
+    #[test]
+    fn callbacks_point_at_the_log_wherever_it_moves() {
+        let log = MessageLog::new(Echo::Silent);
+        let env = log.callbacks().component_environment;
+        let moved = Box::new(log);
+        assert_eq!(moved.callbacks().component_environment, env);
+        assert!(moved.callbacks().step_finished.is_none());
+        assert!(moved.callbacks().allocate_memory.is_some());
+        assert!(moved.callbacks().free_memory.is_some());
+    }
 }

@@ -4,9 +4,12 @@
 
 mod support;
 
+use std::ffi::{CStr, CString};
+
+use fmi_host::ffi::FMI2_FALSE;
 use fmi_host::{
-    Echo, FailureStatus, Fmu, HostError, InstanceOptions, Phase, ReportedStatus, Status,
-    StatusKind, Value,
+    Echo, FailureStatus, Fmu, HostError, InstanceOptions, MessageLog, Phase, ReportedStatus,
+    Status, StatusKind, Value,
 };
 use model_description::FmiModelDescription;
 use support::{build_fmu, lag_fmu, lag_xml_with, FmuSpec, LAG_XML};
@@ -424,6 +427,7 @@ fn unsupported_interfaces() {
     let mut a = initialized(&fmu, "a");
     // No fmi2GetDirectionalDerivative symbol, and the flag says so: not a load error.
     assert!(fmu.functions().get_directional_derivative.is_none());
+    assert_eq!(fmu.functions().absent(), ["fmi2GetDirectionalDerivative"]);
     assert!(matches!(
         a.get_directional_derivative(&[1], &[0], &[1.0], &mut [0.0]),
         Err(HostError::Unsupported {
@@ -477,6 +481,45 @@ fn instantiate_failure_quotes_the_fmu() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_message_log_serves_a_raw_instantiate_with_any_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(lag_fmu(dir.path())).unwrap();
+    let f = fmu.functions();
+    let log = MessageLog::new(Echo::Silent);
+    let callbacks = log.callbacks();
+    let guid = CString::new(fmu.description().guid.as_str()).unwrap();
+    let uri = CString::new(fmu.resource_uri()).unwrap();
+    let instantiate = |ty: i32, guid: &CStr| {
+        // SAFETY: live strings and callbacks; `log` outlives every component made here.
+        unsafe {
+            (f.instantiate)(
+                c"raw".as_ptr(),
+                ty,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &callbacks,
+                FMI2_FALSE,
+                FMI2_FALSE,
+            )
+        }
+    };
+    // Arguments the typed importer never sends: refused, the reason in this log.
+    for (ty, g, got) in [(0, &*guid, "got type 0"), (1, c"{wrong}", "GUID {wrong}")] {
+        assert!(instantiate(ty, g).is_null(), "{got}");
+        let m = log.take();
+        assert_eq!(m.len(), 1, "{m:?}");
+        assert_eq!((m[0].instance.as_str(), m[0].status), ("raw", 3));
+        assert!(m[0].message.contains(got), "{got}: {}", m[0].message);
+    }
+    // The right ones: a component that logs into the same store, freed by hand.
+    let c = instantiate(1, &guid);
+    assert!(!c.is_null());
+    // SAFETY: a live component of this library, freed once.
+    unsafe { (f.free_instance)(c) };
+    assert!(log.messages().iter().all(|m| m.status != 3));
 }
 
 #[test]
@@ -628,6 +671,18 @@ fn missing_symbols_are_named() {
         },
     );
     let fmu = Fmu::open(honest).unwrap();
+    assert_eq!(
+        fmu.functions().absent(),
+        [
+            "fmi2GetFMUstate",
+            "fmi2SetFMUstate",
+            "fmi2FreeFMUstate",
+            "fmi2SerializedFMUstateSize",
+            "fmi2SerializeFMUstate",
+            "fmi2DeSerializeFMUstate",
+            "fmi2GetDirectionalDerivative"
+        ]
+    );
     let mut a = initialized(&fmu, "a");
     assert!(matches!(
         a.get_fmu_state(),

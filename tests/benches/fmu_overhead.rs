@@ -21,9 +21,8 @@
 //! few per cent either way, and a loaded machine adds more. Run it several times; the
 //! quartiles of the pair ratios show the spread within one run.
 
-use fmi_host::{Fmu, InstanceOptions};
+use fmi_host::InstanceOptions;
 use solver::gyro::{Gyro, GyroConfig, Input, Inputs};
-use std::path::PathBuf;
 use std::time::Instant;
 
 fn rss_bytes() -> Option<u64> {
@@ -44,10 +43,7 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 }
 
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let path = root.join("target").join("fmu").join("EigenGyro.fmu");
-    let fmu = Fmu::open(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run `cargo xtask fmu`)", path.display()));
+    let fmu = eigengyro_tests::open("EigenGyro");
     let h = 1e-3;
     // Debug logging off, as in production: with it on, every call logs itself (logCalls).
     let quiet = InstanceOptions {

@@ -1,154 +1,29 @@
-//! Test support: open a packaged `.fmu` the way an importer does — unzip it to a
-//! private temporary directory, parse `modelDescription.xml`, `dlopen` the platform
-//! binary and resolve the FMI 2.0 Co-Simulation functions — plus a logger that
-//! collects the FMU's messages (formatted by a small C shim, since the logger is
-//! variadic).
+//! Test support: the packaged FMUs (`cargo xtask fmu` writes them to `target/fmu/`)
+//! met the way an importer meets them, through the project's importer `fmi-host`.
 //!
-//! The C types are declared here from the standard, independently of the export
-//! layer, so the tests see the FMU only through its C interface.
-#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+//! `fmi-host` unzips the `.fmu`, parses `modelDescription.xml`, loads the platform
+//! binary and resolves the FMI 2.0 functions from C type declarations of its own
+//! (`fmi_host::ffi`); it depends on nothing of the export layer in `fmu/`, so these
+//! tests see the FMUs only through their C interface. The tests load with
+//! [`fmi_host::Fmu::open`], instantiate with [`fmi_host::Fmu::instantiate`] (whose
+//! instances store the FMU's log messages) or, to send deliberately bad arguments,
+//! by hand with a [`fmi_host::MessageLog`]'s callbacks, and call the FMU either
+//! through the typed wrappers or — where a test must see the FMU's own status code,
+//! or pass NULL or foreign pointers, wrong value references, out-of-state calls —
+//! through the raw function table ([`fmi_host::Fmu::functions`]) on
+//! [`fmi_host::Instance::component_ptr`]. [`Raw`] shortens the raw calls the tests
+//! make most.
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Mutex;
 
-use model_description::FmiModelDescription;
+use fmi_host::ffi::{
+    Fmi2Component, Fmi2Functions, Fmi2Status, Fmi2ValueReference, FMI2_FALSE, FMI2_OK, FMI2_TRUE,
+};
+use fmi_host::{Echo, Fmu, Instance, InstanceOptions};
 
-pub type fmi2Component = *mut c_void;
-pub type fmi2ComponentEnvironment = *mut c_void;
-pub type fmi2FMUstate = *mut c_void;
-pub type fmi2ValueReference = c_uint;
-pub type fmi2Real = f64;
-pub type fmi2Integer = c_int;
-pub type fmi2Boolean = c_int;
-pub type fmi2String = *const c_char;
-pub type fmi2Byte = c_char;
-/// `fmi2Status` as the C `int` it is on the wire.
-pub type fmi2Status = c_int;
-
-pub const fmi2OK: fmi2Status = 0;
-pub const fmi2Warning: fmi2Status = 1;
-pub const fmi2Discard: fmi2Status = 2;
-pub const fmi2Error: fmi2Status = 3;
-pub const fmi2Fatal: fmi2Status = 4;
-pub const fmi2True: fmi2Boolean = 1;
-pub const fmi2False: fmi2Boolean = 0;
-pub const fmi2ModelExchange: c_int = 0;
-pub const fmi2CoSimulation: c_int = 1;
-pub const fmi2DoStepStatus: c_int = 0;
-pub const fmi2PendingStatus: c_int = 1;
-pub const fmi2LastSuccessfulTime: c_int = 2;
-pub const fmi2Terminated: c_int = 3;
-
-pub type fmi2CallbackLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    ...
-);
-
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct fmi2CallbackFunctions {
-    pub logger: Option<fmi2CallbackLogger>,
-    pub allocateMemory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub freeMemory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub stepFinished: Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>,
-    pub componentEnvironment: fmi2ComponentEnvironment,
-}
-
-extern "C" {
-    /// The C shim (csrc/fmi2_logger_shim.c): formats and forwards to `LogEnv::sink`.
-    pub fn fmi2_shim_logger(
-        env: fmi2ComponentEnvironment,
-        instance: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-}
-
-/// One logged message, formatted.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Record {
-    pub instance: String,
-    pub status: fmi2Status,
-    pub category: String,
-    pub text: String,
-}
-
-/// The logger's environment: the shim calls `sink` (first field) with itself.
-#[repr(C)]
-#[derive(Debug)]
-pub struct LogEnv {
-    sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    pub records: Mutex<Vec<Record>>,
-}
-
-unsafe fn lossy(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".to_owned()
-    } else {
-        // SAFETY: the FMU passes NUL-terminated strings.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-unsafe extern "C" fn sink(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    text: *const c_char,
-) {
-    // SAFETY: `env` is the `LogEnv` given to fmi2Instantiate.
-    let env = unsafe { &*(env as *const LogEnv) };
-    let r = Record {
-        // SAFETY: strings from the FMU / the shim.
-        instance: unsafe { lossy(instance) },
-        status,
-        category: unsafe { lossy(category) },
-        text: unsafe { lossy(text) },
-    };
-    if let Ok(mut v) = env.records.lock() {
-        v.push(r);
-    }
-}
-
-impl LogEnv {
-    /// A boxed environment (its address must stay fixed while an instance uses it).
-    pub fn new() -> Box<Self> {
-        Box::new(LogEnv {
-            sink,
-            records: Mutex::new(Vec::new()),
-        })
-    }
-
-    /// Callbacks with the shim logger and this environment.
-    pub fn callbacks(&self) -> fmi2CallbackFunctions {
-        fmi2CallbackFunctions {
-            logger: Some(fmi2_shim_logger),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: self as *const LogEnv as *mut c_void,
-        }
-    }
-
-    /// Take the messages logged so far.
-    pub fn take(&self) -> Vec<Record> {
-        self.records
-            .lock()
-            .map(|mut v| std::mem::take(&mut *v))
-            .unwrap_or_default()
-    }
-}
-
-/// Where `cargo xtask fmu` writes the packages.
+/// Where `cargo xtask fmu` writes the packages: `$EIGENGYRO_FMU_DIR` if set, else
+/// `fmu/` in the target directory (`$CARGO_TARGET_DIR`, relative to the workspace
+/// root, or `target`).
 pub fn fmu_dir() -> PathBuf {
     if let Some(d) = std::env::var_os("EIGENGYRO_FMU_DIR") {
         return PathBuf::from(d);
@@ -164,338 +39,121 @@ pub fn fmu_dir() -> PathBuf {
     target.join("fmu")
 }
 
-/// A private temporary directory, removed on drop.
-#[derive(Debug)]
-pub struct TempDir(PathBuf);
+/// The package `<identifier>.fmu` (panics, naming the missing file and the command
+/// that makes it, if it is not there).
+pub fn fmu_path(identifier: &str) -> PathBuf {
+    let p = fmu_dir().join(format!("{identifier}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} missing: run `cargo xtask fmu` first",
+        p.display()
+    );
+    p
+}
 
-impl TempDir {
-    pub fn new(tag: &str) -> std::io::Result<Self> {
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.subsec_nanos())
-            .unwrap_or(0);
-        let p = std::env::temp_dir().join(format!("{tag}-{}-{n}-{nanos}", std::process::id()));
-        std::fs::create_dir_all(&p)?;
-        Ok(TempDir(p))
-    }
+/// Load `<identifier>.fmu` with `fmi-host` (panics with the importer's error).
+pub fn open(identifier: &str) -> Fmu {
+    let path = fmu_path(identifier);
+    Fmu::open(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
 
-    pub fn path(&self) -> &Path {
-        &self.0
+/// Instance options with the FMU's debug logging off (errors are still logged and
+/// stored) and nothing echoed.
+pub fn quiet() -> InstanceOptions {
+    InstanceOptions {
+        visible: false,
+        logging_on: false,
+        echo: Echo::Silent,
     }
 }
 
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
+/// Value reference of a variable by name (panics if there is none).
+pub fn vr(fmu: &Fmu, name: &str) -> Fmi2ValueReference {
+    fmu.handle(name)
+        .map(|h| h.value_reference)
+        .unwrap_or_else(|| panic!("no variable `{name}` in the model description"))
 }
 
-/// The 34 FMI 2.0 Co-Simulation functions.
-pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
-
-type GetVr<T> =
-    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *mut T) -> fmi2Status;
-type SetVr<T> =
-    unsafe extern "C" fn(fmi2Component, *const fmi2ValueReference, usize, *const T) -> fmi2Status;
-type StatusFn<T> = unsafe extern "C" fn(fmi2Component, c_int, *mut T) -> fmi2Status;
-type Simple = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-
-/// The resolved functions of a loaded FMU binary (kept alive by `_lib`).
-#[derive(Debug)]
-pub struct Fmi2 {
-    pub get_types_platform: unsafe extern "C" fn() -> fmi2String,
-    pub get_version: unsafe extern "C" fn() -> fmi2String,
-    pub set_debug_logging:
-        unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
-    pub instantiate: unsafe extern "C" fn(
-        fmi2String,
-        c_int,
-        fmi2String,
-        fmi2String,
-        *const fmi2CallbackFunctions,
-        fmi2Boolean,
-        fmi2Boolean,
-    ) -> fmi2Component,
-    pub free_instance: unsafe extern "C" fn(fmi2Component),
-    pub setup_experiment: unsafe extern "C" fn(
-        fmi2Component,
-        fmi2Boolean,
-        fmi2Real,
-        fmi2Real,
-        fmi2Boolean,
-        fmi2Real,
-    ) -> fmi2Status,
-    pub enter_initialization_mode: Simple,
-    pub exit_initialization_mode: Simple,
-    pub terminate: Simple,
-    pub reset: Simple,
-    pub get_real: GetVr<fmi2Real>,
-    pub get_integer: GetVr<fmi2Integer>,
-    pub get_boolean: GetVr<fmi2Boolean>,
-    pub get_string: GetVr<fmi2String>,
-    pub set_real: SetVr<fmi2Real>,
-    pub set_integer: SetVr<fmi2Integer>,
-    pub set_boolean: SetVr<fmi2Boolean>,
-    pub set_string: SetVr<fmi2String>,
-    pub get_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-    pub set_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
-    pub free_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
-    pub serialized_fmu_state_size:
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
-    pub serialize_fmu_state:
-        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
-    pub deserialize_fmu_state: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2Byte,
-        usize,
-        *mut fmi2FMUstate,
-    ) -> fmi2Status,
-    pub get_directional_derivative: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Real,
-        *mut fmi2Real,
-    ) -> fmi2Status,
-    pub set_real_input_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Integer,
-        *const fmi2Real,
-    ) -> fmi2Status,
-    pub get_real_output_derivatives: unsafe extern "C" fn(
-        fmi2Component,
-        *const fmi2ValueReference,
-        usize,
-        *const fmi2Integer,
-        *mut fmi2Real,
-    ) -> fmi2Status,
-    pub do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
-    pub cancel_step: Simple,
-    pub get_status: StatusFn<fmi2Status>,
-    pub get_real_status: StatusFn<fmi2Real>,
-    pub get_integer_status: StatusFn<fmi2Integer>,
-    pub get_boolean_status: StatusFn<fmi2Boolean>,
-    pub get_string_status: StatusFn<fmi2String>,
-    _lib: libloading::Library,
+/// Value references of the FMU's outputs, in description order.
+pub fn outputs(fmu: &Fmu) -> Vec<Fmi2ValueReference> {
+    fmu.description()
+        .outputs()
+        .map(|v| v.value_reference)
+        .collect()
 }
 
-// SAFETY: function pointers into a loaded library; the library handle is thread-safe.
-unsafe impl Send for Fmi2 {}
-// SAFETY: as above; the functions themselves are thread-safe across instances.
-unsafe impl Sync for Fmi2 {}
+/// An FMI function that takes only the component.
+pub type SimpleFn = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
 
-/// An unpacked FMU: its directory (removed on drop), description and binary.
-#[derive(Debug)]
-pub struct Fmu {
-    pub md: FmiModelDescription,
-    pub binary: PathBuf,
-    pub dir: TempDir,
+/// The raw calls the tests make most, on an instance's component through its FMU's
+/// function table: each returns the FMU's own `fmi2Status` and bypasses the state
+/// tracking of [`Instance`] (which therefore only frees the component on drop).
+pub trait Raw {
+    /// `fmi2SetupExperiment` (no tolerance, start 0, no stop time),
+    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`; each must return
+    /// `fmi2OK`.
+    fn raw_initialize(&self);
+    /// `fmi2GetReal` of `vrs`: the status and the values.
+    fn raw_get_reals(&self, vrs: &[Fmi2ValueReference]) -> (Fmi2Status, Vec<f64>);
+    /// `fmi2SetReal` (`vrs` and `values` of one length).
+    fn raw_set_reals(&self, vrs: &[Fmi2ValueReference], values: &[f64]) -> Fmi2Status;
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`.
+    fn raw_step(&self, t: f64, h: f64) -> Fmi2Status;
+    /// The function `pick` chooses from this instance's table among those that take
+    /// only the component (`|f| f.reset`, `|f| f.terminate`, ...).
+    fn raw_call(&self, pick: impl FnOnce(&Fmi2Functions) -> SimpleFn) -> Fmi2Status;
 }
 
-impl Fmu {
-    /// Unzip `target/fmu/<identifier>.fmu` to a new temporary directory.
-    pub fn unpack(identifier: &str) -> Result<Self, String> {
-        let path = fmu_dir().join(format!("{identifier}.fmu"));
-        let file = std::fs::File::open(&path)
-            .map_err(|e| format!("{}: {e} (run `cargo xtask fmu` first)", path.display()))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", path.display()))?;
-        let dir = TempDir::new(&format!("fmu-{identifier}")).map_err(|e| e.to_string())?;
-        zip.extract(dir.path())
-            .map_err(|e| format!("unzip {}: {e}", path.display()))?;
-        let xml =
-            std::fs::read(dir.path().join("modelDescription.xml")).map_err(|e| e.to_string())?;
-        let md = FmiModelDescription::from_bytes(&xml).map_err(|e| e.to_string())?;
-        let id = md
-            .co_simulation
-            .as_ref()
-            .map(|c| c.model_identifier.clone())
-            .ok_or("not a Co-Simulation FMU")?;
-        let binary = dir
-            .path()
-            .join("binaries")
-            .join("linux64")
-            .join(format!("{id}.so"));
-        Ok(Fmu { md, binary, dir })
-    }
-
-    /// `file://` URI of the `resources` directory.
-    pub fn resource_uri(&self) -> String {
-        format!("file://{}/resources", self.dir.path().display())
-    }
-
-    /// Load the binary and resolve all 34 functions.
-    pub fn load(&self) -> Result<Fmi2, String> {
-        // SAFETY: loading our FMU's shared library runs no unexpected initialisers.
-        let lib = unsafe { libloading::Library::new(&self.binary) }
-            .map_err(|e| format!("dlopen {}: {e}", self.binary.display()))?;
-        macro_rules! sym {
-            ($name:literal) => {
-                // SAFETY: the symbol has the FMI 2.0 signature of the field it fills.
-                *unsafe { lib.get(concat!($name, "\0").as_bytes()) }
-                    .map_err(|e| format!("{}: {e}", $name))?
-            };
-        }
-        Ok(Fmi2 {
-            get_types_platform: sym!("fmi2GetTypesPlatform"),
-            get_version: sym!("fmi2GetVersion"),
-            set_debug_logging: sym!("fmi2SetDebugLogging"),
-            instantiate: sym!("fmi2Instantiate"),
-            free_instance: sym!("fmi2FreeInstance"),
-            setup_experiment: sym!("fmi2SetupExperiment"),
-            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
-            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
-            terminate: sym!("fmi2Terminate"),
-            reset: sym!("fmi2Reset"),
-            get_real: sym!("fmi2GetReal"),
-            get_integer: sym!("fmi2GetInteger"),
-            get_boolean: sym!("fmi2GetBoolean"),
-            get_string: sym!("fmi2GetString"),
-            set_real: sym!("fmi2SetReal"),
-            set_integer: sym!("fmi2SetInteger"),
-            set_boolean: sym!("fmi2SetBoolean"),
-            set_string: sym!("fmi2SetString"),
-            get_fmu_state: sym!("fmi2GetFMUstate"),
-            set_fmu_state: sym!("fmi2SetFMUstate"),
-            free_fmu_state: sym!("fmi2FreeFMUstate"),
-            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
-            deserialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
-            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
-            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
-            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
-            do_step: sym!("fmi2DoStep"),
-            cancel_step: sym!("fmi2CancelStep"),
-            get_status: sym!("fmi2GetStatus"),
-            get_real_status: sym!("fmi2GetRealStatus"),
-            get_integer_status: sym!("fmi2GetIntegerStatus"),
-            get_boolean_status: sym!("fmi2GetBooleanStatus"),
-            get_string_status: sym!("fmi2GetStringStatus"),
-            _lib: lib,
-        })
-    }
-
-    /// Value reference of a variable by name.
-    pub fn vr(&self, name: &str) -> fmi2ValueReference {
-        self.md
-            .handle(name)
-            .map(|h| h.value_reference)
-            .unwrap_or_else(|| panic!("no variable `{name}` in the model description"))
-    }
-}
-
-/// An instance with its logger environment (freed on drop).
-#[derive(Debug)]
-pub struct Instance<'a> {
-    pub fmi: &'a Fmi2,
-    pub c: fmi2Component,
-    pub log: Box<LogEnv>,
-}
-
-impl<'a> Instance<'a> {
-    /// Instantiate as Co-Simulation with the description's GUID.
-    pub fn new(fmu: &Fmu, fmi: &'a Fmi2, name: &str, logging_on: bool) -> Option<Self> {
-        let log = LogEnv::new();
-        let cb = log.callbacks();
-        let name = CString::new(name).ok()?;
-        let guid = CString::new(fmu.md.guid.clone()).ok()?;
-        let res = CString::new(fmu.resource_uri()).ok()?;
-        // SAFETY: valid strings and callbacks; `log` outlives the instance.
-        let c = unsafe {
-            (fmi.instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                res.as_ptr(),
-                &cb,
-                fmi2False,
-                if logging_on { fmi2True } else { fmi2False },
-            )
-        };
-        (!c.is_null()).then_some(Instance { fmi, c, log })
-    }
-
-    /// setupExperiment(no tolerance, start 0, no stop), enter and exit initialization.
-    pub fn initialize(&self) {
-        // SAFETY: live instance.
+impl Raw for Instance {
+    fn raw_initialize(&self) {
+        let (f, c) = (self.functions(), self.component_ptr());
+        // SAFETY: the live component of this instance; plain values.
         unsafe {
             assert_eq!(
-                (self.fmi.setup_experiment)(self.c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
-                fmi2OK
+                (f.setup_experiment)(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+                FMI2_OK
             );
-            assert_eq!((self.fmi.enter_initialization_mode)(self.c), fmi2OK);
-            assert_eq!((self.fmi.exit_initialization_mode)(self.c), fmi2OK);
+            assert_eq!((f.enter_initialization_mode)(c), FMI2_OK);
+            assert_eq!((f.exit_initialization_mode)(c), FMI2_OK);
         }
     }
 
-    pub fn get_reals(&self, vrs: &[fmi2ValueReference]) -> (fmi2Status, Vec<f64>) {
+    fn raw_get_reals(&self, vrs: &[Fmi2ValueReference]) -> (Fmi2Status, Vec<f64>) {
         let mut out = vec![0.0; vrs.len()];
-        // SAFETY: arrays of the given length.
-        let s = unsafe { (self.fmi.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        // SAFETY: the live component; both arrays have `vrs.len()` elements.
+        let s = unsafe {
+            (self.functions().get_real)(
+                self.component_ptr(),
+                vrs.as_ptr(),
+                vrs.len(),
+                out.as_mut_ptr(),
+            )
+        };
         (s, out)
     }
 
-    pub fn set_reals(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> fmi2Status {
+    fn raw_set_reals(&self, vrs: &[Fmi2ValueReference], values: &[f64]) -> Fmi2Status {
         assert_eq!(vrs.len(), values.len());
-        // SAFETY: arrays of the given length.
-        unsafe { (self.fmi.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        // SAFETY: the live component; both arrays have `vrs.len()` elements.
+        unsafe {
+            (self.functions().set_real)(
+                self.component_ptr(),
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
+        }
     }
 
-    pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { (self.fmi.do_step)(self.c, t, h, fmi2True) }
+    fn raw_step(&self, t: f64, h: f64) -> Fmi2Status {
+        // SAFETY: the live component; plain values.
+        unsafe { (self.functions().do_step)(self.component_ptr(), t, h, FMI2_TRUE) }
     }
 
-    pub fn call(&self, f: Simple) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { f(self.c) }
-    }
-}
-
-impl Drop for Instance<'_> {
-    fn drop(&mut self) {
-        // SAFETY: created by fmi2Instantiate, freed once.
-        unsafe { (self.fmi.free_instance)(self.c) };
+    fn raw_call(&self, pick: impl FnOnce(&Fmi2Functions) -> SimpleFn) -> Fmi2Status {
+        let f = pick(self.functions());
+        // SAFETY: a function of this instance's library, on its live component.
+        unsafe { f(self.component_ptr()) }
     }
 }
 

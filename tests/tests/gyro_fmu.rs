@@ -6,26 +6,11 @@
 
 #![allow(clippy::unwrap_used)] // tests fail loudly by design
 
+use eigengyro_tests::fmu_path;
 use fmi_host::{Fmu, Instance, InstanceOptions};
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 const DPS: f64 = PI / 180.0;
-
-fn fmu_path() -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .map(|p| if p.is_absolute() { p } else { root.join(p) })
-        .unwrap_or_else(|| root.join("target"));
-    let p = target.join("fmu").join("EigenGyro.fmu");
-    assert!(
-        p.exists(),
-        "{} missing: run `cargo xtask fmu` first",
-        p.display()
-    );
-    p
-}
 
 fn initialized(fmu: &Fmu, name: &str, setup: impl FnOnce(&mut Instance)) -> Instance {
     let mut i = fmu.instantiate(name, InstanceOptions::default()).unwrap();
@@ -38,7 +23,7 @@ fn initialized(fmu: &Fmu, name: &str, setup: impl FnOnce(&mut Instance)) -> Inst
 
 #[test]
 fn contract_variables_units_and_defaults() {
-    let fmu = Fmu::open(fmu_path()).unwrap();
+    let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
     let md = fmu.description();
     for (name, unit) in [
         ("rate", Some("rad/s")),
@@ -68,7 +53,7 @@ fn contract_variables_units_and_defaults() {
 }
 
 fn step_response(fidelity: i32, span: f64, h: f64) -> Vec<(f64, f64)> {
-    let fmu = Fmu::open(fmu_path()).unwrap();
+    let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
     let mut i = initialized(&fmu, "step", |i| {
         i.set_integer_by_name("fidelity", fidelity).unwrap();
     });
@@ -97,7 +82,7 @@ fn both_fidelities_follow_a_rate_step_and_agree() {
 
 #[test]
 fn bad_inputs_are_errors_and_the_instance_goes_on() {
-    let fmu = Fmu::open(fmu_path()).unwrap();
+    let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
     let mut i = initialized(&fmu, "bad", |_| {});
     i.do_step(0.0, 1e-3, false).unwrap();
     let before = i.get_real_by_name("drive_frequency").unwrap();
@@ -123,7 +108,7 @@ fn bad_inputs_are_errors_and_the_instance_goes_on() {
 #[test]
 fn state_rollback_and_serialization_replay_bit_identically() {
     for fidelity in [1, 2] {
-        let fmu = Fmu::open(fmu_path()).unwrap();
+        let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
         let mut a = initialized(&fmu, "a", |i| {
             i.set_integer_by_name("fidelity", fidelity).unwrap();
         });
@@ -175,7 +160,7 @@ fn state_rollback_and_serialization_replay_bit_identically() {
 
 #[test]
 fn instances_on_threads_run_in_parallel_and_independently() {
-    let path = fmu_path();
+    let path = fmu_path("EigenGyro");
     let handles: Vec<_> = (0..4)
         .map(|k| {
             let p = path.clone();
@@ -203,7 +188,7 @@ fn instances_on_threads_run_in_parallel_and_independently() {
 
 #[test]
 fn quiet_instance_logs_nothing_per_step() {
-    let fmu = Fmu::open(fmu_path()).unwrap();
+    let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
     let quiet = InstanceOptions {
         logging_on: false,
         ..InstanceOptions::default()
