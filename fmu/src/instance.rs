@@ -31,7 +31,7 @@ use model_description::types::{Causality, Variability};
 
 use crate::model::{FmuModel, LogMessage, ModelError, ModelLog, StateReader, StateWriter, Status};
 use crate::table::{fnv1a_64, TableError, VariableTable};
-use crate::variable::{Access, Kind, RealVar, Variable};
+use crate::variable::{Access, Kind, RealVar, Setter, StrGetter, StrSetter, Variable};
 
 /// Up to this many values per set call are handled without allocation.
 const SMALL_SET: usize = 16;
@@ -612,27 +612,13 @@ impl<M: FmuModel> Instance<M> {
 
     fn apply_starts(&mut self) -> Result<(), InstantiateError> {
         for v in self.table.variables() {
+            let m = &mut self.model;
             let r = match &v.kind {
-                Kind::Real(r) => match (r.set, r.start) {
-                    (Some(set), Some(s)) => set(&mut self.model, s),
-                    _ => Ok(()),
-                },
-                Kind::Integer(i) => match (i.set, i.start) {
-                    (Some(set), Some(s)) => set(&mut self.model, s),
-                    _ => Ok(()),
-                },
-                Kind::Enumeration(e) => match (e.set, e.start) {
-                    (Some(set), Some(s)) => set(&mut self.model, s),
-                    _ => Ok(()),
-                },
-                Kind::Boolean(b) => match (b.set, b.start) {
-                    (Some(set), Some(s)) => set(&mut self.model, s),
-                    _ => Ok(()),
-                },
-                Kind::String(s) => match (s.set, s.start) {
-                    (Some(set), Some(st)) => set(&mut self.model, st),
-                    _ => Ok(()),
-                },
+                Kind::Real(r) => apply_start(m, r.set, r.start),
+                Kind::Integer(i) => apply_start(m, i.set, i.start),
+                Kind::Enumeration(e) => apply_start(m, e.set, e.start),
+                Kind::Boolean(b) => apply_start(m, b.set, b.start),
+                Kind::String(s) => apply_start(m, s.set.map(|f| f as Setter<M, &str>), s.start),
             };
             r.map_err(|error| InstantiateError::Start {
                 name: v.name,
@@ -933,49 +919,65 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// `fmi2GetReal`.
-    #[inline]
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        let f = Function::GetReal;
+    /// The shape of `fmi2GetReal`/`Integer`/`Boolean`: the state check, the lengths, then
+    /// each value reference looked up among the variables of `access` and read by `read`
+    /// (`None` for a kind `access` never finds).
+    #[inline(always)]
+    fn get_values<T>(
+        &mut self,
+        f: Function,
+        access: Access,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Kind<M>, &M) -> Option<T>,
+    ) -> Result<(), FmiError> {
         self.guard(f)?;
         check_len(f, vrs.len(), out.len())?;
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            let i = self.lookup(f, Access::Real, *vr)?;
-            if let Kind::Real(r) = &self.table.variables()[i].kind {
-                *o = (r.get)(&self.model);
+            let i = self.lookup(f, access, *vr)?;
+            if let Some(x) = read(&self.table.variables()[i].kind, &self.model) {
+                *o = x;
             }
         }
         Ok(())
+    }
+
+    /// `fmi2GetReal`.
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
+        self.get_values(Function::GetReal, Access::Real, vrs, out, |k, m| match k {
+            Kind::Real(r) => Some((r.get)(m)),
+            _ => None,
+        })
     }
 
     /// `fmi2GetInteger` (Integer and Enumeration variables).
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
-        let f = Function::GetInteger;
-        self.guard(f)?;
-        check_len(f, vrs.len(), out.len())?;
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            let i = self.lookup(f, Access::Integer, *vr)?;
-            match &self.table.variables()[i].kind {
-                Kind::Integer(v) => *o = (v.get)(&self.model),
-                Kind::Enumeration(v) => *o = (v.get)(&self.model),
-                _ => {}
-            }
-        }
-        Ok(())
+        self.get_values(
+            Function::GetInteger,
+            Access::Integer,
+            vrs,
+            out,
+            |k, m| match k {
+                Kind::Integer(v) => Some((v.get)(m)),
+                Kind::Enumeration(v) => Some((v.get)(m)),
+                _ => None,
+            },
+        )
     }
 
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiError> {
-        let f = Function::GetBoolean;
-        self.guard(f)?;
-        check_len(f, vrs.len(), out.len())?;
-        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
-            let i = self.lookup(f, Access::Boolean, *vr)?;
-            if let Kind::Boolean(v) = &self.table.variables()[i].kind {
-                *o = (v.get)(&self.model);
-            }
-        }
-        Ok(())
+        self.get_values(
+            Function::GetBoolean,
+            Access::Boolean,
+            vrs,
+            out,
+            |k, m| match k {
+                Kind::Boolean(v) => Some((v.get)(m)),
+                _ => None,
+            },
+        )
     }
 
     /// `fmi2GetString`: the strings are appended to `out`.
@@ -1101,59 +1103,39 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2SetInteger` (Integer and Enumeration variables).
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
-        let f = Function::SetInteger;
+    /// The shape of `fmi2SetInteger`/`Boolean`/`String`, all values or none (see the
+    /// module docs): the state check, the lengths; then every value reference looked up
+    /// among the variables of `access` and checked settable, and `pick` checks the value
+    /// against the variable and gives its setter and getter (`None`: nothing to set); only
+    /// when every value has passed are they applied, in order, each replaced value saved
+    /// so that a failing setter has the earlier ones restored, latest first.
+    fn set_values<X: Assign<M>>(
+        &mut self,
+        f: Function,
+        access: Access,
+        vrs: &[u32],
+        values: &[X],
+        pick: impl Fn(&'static Variable<M>, X) -> Result<Option<(X::Set, X::Get)>, FmiError>,
+    ) -> Result<(), FmiError> {
         self.guard(f)?;
         check_len(f, vrs.len(), values.len())?;
-        let vars = self.table.variables();
         let mut plan = Vec::with_capacity(vrs.len());
         for (vr, &x) in vrs.iter().zip(values) {
-            let i = self.lookup(f, Access::Integer, *vr)?;
-            self.check_settable(f, i)?;
-            let v = &vars[i];
-            let (set, get) = match &v.kind {
-                Kind::Integer(iv) => {
-                    if iv.min.is_some_and(|lo| x < lo) || iv.max.is_some_and(|hi| x > hi) {
-                        return Err(FmiError::OutOfRange {
-                            function: f.name(),
-                            name: v.name,
-                            value: x.to_string(),
-                            min: iv.min.map_or("-inf".into(), |m| m.to_string()),
-                            max: iv.max.map_or("inf".into(), |m| m.to_string()),
-                        });
-                    }
-                    (iv.set, iv.get)
-                }
-                Kind::Enumeration(e) => {
-                    if !e.declared_type.contains(x) {
-                        return Err(FmiError::InvalidArgument {
-                            function: f.name(),
-                            message: format!(
-                                "`{}` = {x} is not an item of {} (items: {})",
-                                v.name,
-                                e.declared_type.name,
-                                e.declared_type
-                                    .items
-                                    .iter()
-                                    .map(|it| format!("{} = {}", it.name, it.value))
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        });
-                    }
-                    (e.set, e.get)
-                }
-                _ => continue,
-            };
-            let Some(set) = set else { continue };
-            plan.push((set, get, x));
+            let i = self.lookup(f, access, *vr)?;
+            let v = self.check_settable(f, i)?;
+            if let Some((set, get)) = pick(v, x)? {
+                plan.push((set, get, x));
+            }
         }
-        let old: Vec<i32> = plan.iter().map(|(_, g, _)| g(&self.model)).collect();
-        for (k, (set, _, x)) in plan.iter().enumerate() {
-            if let Err(error) = set(&mut self.model, *x) {
-                for j in (0..k).rev() {
-                    let _ = (plan[j].0)(&mut self.model, old[j]);
+        let old: Vec<X::Old> = plan
+            .iter()
+            .map(|&(_, get, _)| X::save(&self.model, get))
+            .collect();
+        for (k, &(set, _, x)) in plan.iter().enumerate() {
+            if let Err(error) = X::apply(&mut self.model, set, x) {
+                for (&(set, _, _), old) in plan[..k].iter().zip(&old).rev() {
+                    // Restoring a value the setter accepted before cannot fail.
+                    let _ = X::restore(&mut self.model, set, old);
                 }
                 return Err(FmiError::Model {
                     function: f.name(),
@@ -1162,71 +1144,71 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         Ok(())
+    }
+
+    /// `fmi2SetInteger` (Integer and Enumeration variables).
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        let f = Function::SetInteger;
+        self.set_values(f, Access::Integer, vrs, values, |v, x| match &v.kind {
+            Kind::Integer(iv) => {
+                if iv.min.is_some_and(|lo| x < lo) || iv.max.is_some_and(|hi| x > hi) {
+                    return Err(FmiError::OutOfRange {
+                        function: f.name(),
+                        name: v.name,
+                        value: x.to_string(),
+                        min: iv.min.map_or("-inf".into(), |m| m.to_string()),
+                        max: iv.max.map_or("inf".into(), |m| m.to_string()),
+                    });
+                }
+                Ok(iv.set.map(|set| (set, iv.get)))
+            }
+            Kind::Enumeration(e) => {
+                if !e.declared_type.contains(x) {
+                    return Err(FmiError::InvalidArgument {
+                        function: f.name(),
+                        message: format!(
+                            "`{}` = {x} is not an item of {} (items: {})",
+                            v.name,
+                            e.declared_type.name,
+                            e.declared_type
+                                .items
+                                .iter()
+                                .map(|it| format!("{} = {}", it.name, it.value))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    });
+                }
+                Ok(e.set.map(|set| (set, e.get)))
+            }
+            _ => Ok(None),
+        })
     }
 
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
-        let f = Function::SetBoolean;
-        self.guard(f)?;
-        check_len(f, vrs.len(), values.len())?;
-        let vars = self.table.variables();
-        let mut plan = Vec::with_capacity(vrs.len());
-        for (vr, &x) in vrs.iter().zip(values) {
-            let i = self.lookup(f, Access::Boolean, *vr)?;
-            self.check_settable(f, i)?;
-            if let Kind::Boolean(b) = &vars[i].kind {
-                if let Some(set) = b.set {
-                    plan.push((set, b.get, x));
-                }
-            }
-        }
-        let old: Vec<bool> = plan.iter().map(|(_, g, _)| g(&self.model)).collect();
-        for (k, (set, _, x)) in plan.iter().enumerate() {
-            if let Err(error) = set(&mut self.model, *x) {
-                for j in (0..k).rev() {
-                    let _ = (plan[j].0)(&mut self.model, old[j]);
-                }
-                return Err(FmiError::Model {
-                    function: f.name(),
-                    error,
-                });
-            }
-        }
-        Ok(())
+        self.set_values(
+            Function::SetBoolean,
+            Access::Boolean,
+            vrs,
+            values,
+            |v, _| {
+                Ok(match &v.kind {
+                    Kind::Boolean(b) => b.set.map(|set| (set, b.get)),
+                    _ => None,
+                })
+            },
+        )
     }
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmiError> {
-        let f = Function::SetString;
-        self.guard(f)?;
-        check_len(f, vrs.len(), values.len())?;
-        let vars = self.table.variables();
-        let mut plan = Vec::with_capacity(vrs.len());
-        for (vr, &x) in vrs.iter().zip(values) {
-            let i = self.lookup(f, Access::String, *vr)?;
-            self.check_settable(f, i)?;
-            if let Kind::String(s) = &vars[i].kind {
-                if let Some(set) = s.set {
-                    plan.push((set, s.get, x));
-                }
-            }
-        }
-        let old: Vec<String> = plan
-            .iter()
-            .map(|(_, g, _)| g(&self.model).to_owned())
-            .collect();
-        for (k, (set, _, x)) in plan.iter().enumerate() {
-            if let Err(error) = set(&mut self.model, x) {
-                for j in (0..k).rev() {
-                    let _ = (plan[j].0)(&mut self.model, &old[j]);
-                }
-                return Err(FmiError::Model {
-                    function: f.name(),
-                    error,
-                });
-            }
-        }
-        Ok(())
+        self.set_values(Function::SetString, Access::String, vrs, values, |v, _| {
+            Ok(match &v.kind {
+                Kind::String(s) => s.set.map(|set| (set, s.get)),
+                _ => None,
+            })
+        })
     }
 
     /// `fmi2SetRealInputDerivatives`: first derivatives of Real inputs that have a
@@ -1396,68 +1378,60 @@ impl<M: FmuModel> Instance<M> {
         model_error(Function::DoStep, error)
     }
 
-    /// `fmi2GetStatus`: no asynchronous steps, so no kind has a status.
-    pub fn get_status(&mut self, kind: i32) -> Result<Status, FmiError> {
-        let f = Function::GetStatus;
+    /// The shape of the five status getters: the state check, the kind checked, then
+    /// `value` if the kind is the one it is for, else `StatusUnavailable` with `reason`.
+    fn status<T>(
+        &self,
+        f: Function,
+        kind: i32,
+        value: Option<(StatusKind, T)>,
+        reason: &'static str,
+    ) -> Result<T, FmiError> {
         self.guard(f)?;
         let kind = status_kind(f, kind)?;
-        Err(FmiError::StatusUnavailable {
-            function: f.name(),
-            kind: kind.as_str(),
-            reason: "fmi2DoStep never returns fmi2Pending",
-        })
+        match value {
+            Some((k, v)) if k == kind => Ok(v),
+            _ => Err(FmiError::StatusUnavailable {
+                function: f.name(),
+                kind: kind.as_str(),
+                reason,
+            }),
+        }
+    }
+
+    /// `fmi2GetStatus`: no asynchronous steps, so no kind has a status.
+    pub fn get_status(&mut self, kind: i32) -> Result<Status, FmiError> {
+        let reason = "fmi2DoStep never returns fmi2Pending";
+        self.status(Function::GetStatus, kind, None, reason)
     }
 
     /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime`.
     pub fn get_real_status(&mut self, kind: i32) -> Result<f64, FmiError> {
-        let f = Function::GetRealStatus;
-        self.guard(f)?;
-        match status_kind(f, kind)? {
-            StatusKind::LastSuccessfulTime => Ok(self.clock.last_successful_time),
-            k => Err(FmiError::StatusUnavailable {
-                function: f.name(),
-                kind: k.as_str(),
-                reason: "only fmi2LastSuccessfulTime is a Real status",
-            }),
-        }
+        let value = (
+            StatusKind::LastSuccessfulTime,
+            self.clock.last_successful_time,
+        );
+        let reason = "only fmi2LastSuccessfulTime is a Real status";
+        self.status(Function::GetRealStatus, kind, Some(value), reason)
     }
 
     /// `fmi2GetIntegerStatus`: no Integer status exists in FMI 2.0.
     pub fn get_integer_status(&mut self, kind: i32) -> Result<i32, FmiError> {
-        let f = Function::GetIntegerStatus;
-        self.guard(f)?;
-        let k = status_kind(f, kind)?;
-        Err(FmiError::StatusUnavailable {
-            function: f.name(),
-            kind: k.as_str(),
-            reason: "FMI 2.0 defines no Integer status",
-        })
+        let reason = "FMI 2.0 defines no Integer status";
+        self.status(Function::GetIntegerStatus, kind, None, reason)
     }
 
     /// `fmi2GetBooleanStatus`: `fmi2Terminated` (true after `fmi2Terminate`).
     pub fn get_boolean_status(&mut self, kind: i32) -> Result<bool, FmiError> {
-        let f = Function::GetBooleanStatus;
-        self.guard(f)?;
-        match status_kind(f, kind)? {
-            StatusKind::Terminated => Ok(self.clock.terminated),
-            k => Err(FmiError::StatusUnavailable {
-                function: f.name(),
-                kind: k.as_str(),
-                reason: "only fmi2Terminated is a Boolean status",
-            }),
-        }
+        let value = (StatusKind::Terminated, self.clock.terminated);
+        let reason = "only fmi2Terminated is a Boolean status";
+        self.status(Function::GetBooleanStatus, kind, Some(value), reason)
     }
 
     /// `fmi2GetStringStatus`: no pending step, so no string.
     pub fn get_string_status(&mut self, kind: i32) -> Result<String, FmiError> {
-        let f = Function::GetStringStatus;
-        self.guard(f)?;
-        let k = status_kind(f, kind)?;
-        Err(FmiError::StatusUnavailable {
-            function: f.name(),
-            kind: k.as_str(),
-            reason: "fmi2PendingStatus exists only for pending steps, which never happen",
-        })
+        let reason = "fmi2PendingStatus exists only for pending steps, which never happen";
+        self.status(Function::GetStringStatus, kind, None, reason)
     }
 
     /// `fmi2GetFMUstate`: a copy of the model and of the FMI-level clock.
@@ -1605,6 +1579,67 @@ fn checksum(header: &[u8], payload: &[u8]) -> u64 {
     all.extend_from_slice(header);
     all.extend_from_slice(payload);
     fnv1a_64(&all)
+}
+
+/// `set(start)` for a variable that has both a setter and a start value.
+fn apply_start<M, T>(
+    model: &mut M,
+    set: Option<Setter<M, T>>,
+    start: Option<T>,
+) -> Result<(), ModelError> {
+    match (set, start) {
+        (Some(set), Some(start)) => set(model, start),
+        _ => Ok(()),
+    }
+}
+
+/// A value type of the all-or-none setters ([`Instance::set_values`]): how the value a
+/// setter replaces is saved, how a value is set, and how a saved one is put back.
+trait Assign<M>: Copy {
+    /// The variable's setter.
+    type Set: Copy;
+    /// The variable's getter.
+    type Get: Copy;
+    /// A saved value (owned: a string getter's result borrows the model).
+    type Old;
+    fn save(model: &M, get: Self::Get) -> Self::Old;
+    fn apply(model: &mut M, set: Self::Set, x: Self) -> Result<(), ModelError>;
+    fn restore(model: &mut M, set: Self::Set, old: &Self::Old) -> Result<(), ModelError>;
+}
+
+macro_rules! assign_copy {
+    ($($t:ty),*) => {$(
+        impl<M> Assign<M> for $t {
+            type Set = Setter<M, $t>;
+            type Get = fn(&M) -> $t;
+            type Old = $t;
+            fn save(model: &M, get: Self::Get) -> $t {
+                get(model)
+            }
+            fn apply(model: &mut M, set: Self::Set, x: $t) -> Result<(), ModelError> {
+                set(model, x)
+            }
+            fn restore(model: &mut M, set: Self::Set, old: &$t) -> Result<(), ModelError> {
+                set(model, *old)
+            }
+        }
+    )*};
+}
+assign_copy!(i32, bool);
+
+impl<M> Assign<M> for &str {
+    type Set = StrSetter<M>;
+    type Get = StrGetter<M>;
+    type Old = String;
+    fn save(model: &M, get: Self::Get) -> String {
+        get(model).to_owned()
+    }
+    fn apply(model: &mut M, set: Self::Set, x: &str) -> Result<(), ModelError> {
+        set(model, x)
+    }
+    fn restore(model: &mut M, set: Self::Set, old: &String) -> Result<(), ModelError> {
+        set(model, old)
+    }
 }
 
 #[inline]

@@ -107,6 +107,9 @@ macro_rules! probe_model {
                     V::integer("count", |m| m.count)
                         .parameter(Variability::Fixed)
                         .set_integer(|m, v| {
+                            if v == 7 {
+                                return Err(ModelError::invalid("count", v, "unlucky"));
+                            }
                             m.count = v;
                             Ok(())
                         })
@@ -129,6 +132,9 @@ macro_rules! probe_model {
                     V::string("label", |m| &m.label)
                         .parameter(Variability::Fixed)
                         .set_string(|m, v| {
+                            if v == "unlucky" {
+                                return Err(ModelError::invalid("label", v, "unlucky"));
+                            }
                             m.label = v.to_owned();
                             Ok(())
                         })
@@ -584,6 +590,52 @@ fn bad_values_are_rejected_and_leave_every_value_unchanged() {
     assert_eq!(s, ["renamed", "renamed"]);
     p.set_boolean(&[0], &[false]).unwrap();
     assert!(p.set_boolean(&[1], &[true]).is_err(), "output");
+}
+
+#[test]
+fn integer_boolean_and_string_setters_are_all_or_none() {
+    let mut p = probe();
+    p.enter_initialization_mode().unwrap();
+    let ints = |p: &mut Instance<Probe>| {
+        let mut v = [0; 2];
+        p.get_integer(&[0, 1], &mut v).unwrap();
+        v
+    };
+    let i0 = ints(&mut p);
+    // count (twice) and mode applied, then count's setter fails: all undone, count back to
+    // the value before the call.
+    assert!(matches!(
+        p.set_integer(&[0, 1, 0, 0], &[4, 2, 5, 7]),
+        Err(FmiError::Model { .. })
+    ));
+    assert_eq!(ints(&mut p), i0);
+    // A value the table refuses (out of range) is found before anything is applied.
+    assert!(matches!(
+        p.set_integer(&[1, 0], &[2, 11]),
+        Err(FmiError::OutOfRange { .. })
+    ));
+    assert_eq!(ints(&mut p), i0);
+    p.set_integer(&[0, 1], &[4, 2]).unwrap();
+    assert_eq!(ints(&mut p), [4, 2]);
+    // Strings: the owned copy of the old value is put back.
+    let label = |p: &mut Instance<Probe>| {
+        let mut s = Vec::new();
+        p.get_string(&[0], &mut s).unwrap();
+        s
+    };
+    let l0 = label(&mut p);
+    assert!(matches!(
+        p.set_string(&[0, 0], &["first", "unlucky"]),
+        Err(FmiError::Model { .. })
+    ));
+    assert_eq!(label(&mut p), l0);
+    // Booleans: a non-settable one later in the call leaves the earlier one unset.
+    let mut b = [true];
+    p.get_boolean(&[0], &mut b).unwrap();
+    assert!(p.set_boolean(&[0, 1], &[!b[0], true]).is_err(), "output");
+    let mut after = [false];
+    p.get_boolean(&[0], &mut after).unwrap();
+    assert_eq!(after, b);
 }
 
 #[test]
