@@ -1,6 +1,7 @@
 //! `target/fmu/EigenGyro.fmu` as an importer meets it, through the project's own importer
 //! (`fmi-host`): the contract variables, the closed loop through the C API, both fidelities,
-//! bad inputs, FMU state rollback and serialization across instances, threads.
+//! bad inputs, FMU state rollback and serialization across instances (with and without
+//! noise: the state carries the generator), threads.
 //!
 //! Needs `cargo xtask fmu` first (`cargo xtask test` runs it).
 
@@ -107,10 +108,14 @@ fn bad_inputs_are_errors_and_the_instance_goes_on() {
 
 #[test]
 fn state_rollback_and_serialization_replay_bit_identically() {
-    for fidelity in [1, 2] {
+    // With noise on, the saved state carries the generator: the replays draw the same noise,
+    // also in a second instance initialized without noise.
+    for (fidelity, noise) in [(1, false), (2, false), (1, true), (2, true)] {
         let fmu = Fmu::open(fmu_path("EigenGyro")).unwrap();
         let mut a = initialized(&fmu, "a", |i| {
             i.set_integer_by_name("fidelity", fidelity).unwrap();
+            i.set_boolean_by_name("noise", noise).unwrap();
+            i.set_integer_by_name("seed", 77).unwrap();
         });
         let vr = |i: &Instance, n: &str| i.handle(n).unwrap().value_reference;
         let (rate, est, idrv) = (vr(&a, "rate"), vr(&a, "rate_estimate"), vr(&a, "i_drive"));
@@ -132,11 +137,19 @@ fn state_rollback_and_serialization_replay_bit_identically() {
         let s = a.get_fmu_state().unwrap();
         let bytes = a.serialize_fmu_state(&s).unwrap();
         let first = run(&mut a, 3.0 * h, 6);
+        // Noise on: the outputs differ from a noiseless copy of the same steps.
+        if noise {
+            let mut quiet = initialized(&fmu, "q", |i| {
+                i.set_integer_by_name("fidelity", fidelity).unwrap();
+            });
+            run(&mut quiet, 0.0, 3);
+            assert_ne!(run(&mut quiet, 3.0 * h, 6), first);
+        }
         a.set_fmu_state(&s).unwrap();
         assert_eq!(
             run(&mut a, 3.0 * h, 6),
             first,
-            "fidelity {fidelity}: get/set state"
+            "fidelity {fidelity}, noise {noise}: get/set state"
         );
         // Into a second instance via bytes.
         let mut b = initialized(&fmu, "b", |i| {
@@ -147,7 +160,7 @@ fn state_rollback_and_serialization_replay_bit_identically() {
         assert_eq!(
             run(&mut b, 3.0 * h, 6),
             first,
-            "fidelity {fidelity}: serialized state"
+            "fidelity {fidelity}, noise {noise}: serialized state"
         );
         // A corrupted buffer is refused and the instance keeps working.
         let mut bad = bytes.clone();
