@@ -44,7 +44,7 @@
 //!   step-size memory is that after the last accepted step.
 
 use super::{initial_step, span_is_negligible, DenseOutput, OdeError, OdeSystem, Options, Stats};
-use super::{StepMemory, Tolerance};
+use super::{Interpolant, StepDense, StepMemory, Tolerance};
 
 /// A callback receiving each accepted step's dense output.
 pub(crate) type Observer<'a> = &'a mut dyn FnMut(&dyn DenseOutput);
@@ -198,39 +198,97 @@ pub(crate) enum Trial {
     NonFinite { index: usize },
 }
 
+/// One step attempt `t → t_new = t + h` from `y` (the arguments of
+/// [`ExplicitRk::attempt`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step<'a> {
+    pub t: f64,
+    /// End of the step (exactly `t_end` on the last step of a call).
+    pub t_new: f64,
+    pub h: f64,
+    pub y: &'a [f64],
+    pub opts: &'a Options,
+    /// Compute the dense output coefficients of the accepted step.
+    pub dense: bool,
+    /// Do the accepted-step work whatever the error (fixed steps).
+    pub finish: bool,
+}
+
+/// The stage slots every explicit RK workspace has, lent out by [`ExplicitRk::slots`].
+pub(crate) struct Slots<'a> {
+    /// Stage derivatives; `k[0]` is `f` at the current point.
+    pub k: &'a mut [Vec<f64>],
+    /// Stage argument (scratch).
+    pub ys: &'a mut [f64],
+    /// Candidate solution.
+    pub yn: &'a [f64],
+}
+
 /// The method-specific half of an explicit RK integrator: workspace and tableau.
 pub(crate) trait ExplicitRk {
     /// Order used by the initial-step heuristic.
     const ORDER: u32;
 
+    /// Slot of `f(t_new, y_new)` in the stage vectors: the next step's first stage
+    /// (first-same-as-last).
+    const FSAL: usize;
+
+    /// The stage vectors, stage argument and candidate solution.
+    fn slots(&mut self) -> Slots<'_>;
+
     /// The derivative slot at the current point (first stage, first-same-as-last).
-    fn f0(&mut self) -> &mut [f64];
+    #[inline]
+    fn f0(&mut self) -> &mut [f64] {
+        let Slots { k, .. } = self.slots();
+        &mut k[0]
+    }
 
     /// The derivative slot and two scratch vectors, for the initial-step heuristic.
-    fn f0_and_scratch(&mut self) -> (&[f64], &mut [f64], &mut [f64]);
+    #[inline]
+    fn f0_and_scratch(&mut self) -> (&[f64], &mut [f64], &mut [f64]) {
+        let Slots { k, ys, .. } = self.slots();
+        let (k0, rest) = k.split_at_mut(1);
+        (&k0[0], ys, &mut rest[0])
+    }
 
-    /// Attempt a step `t → t_new = t + h` from `y` with `f0() = f(t, y)`. Adds the
-    /// right-hand-side evaluations it made to `evals`. Never touches `y`. The accepted-step
-    /// work (`f(t_new, y_new)`, dense output if `dense`) is done when `err ≤ 1` or `finish`.
+    /// Attempt a step from `step.y` with `f0() = f(t, y)`. Adds the right-hand-side
+    /// evaluations it made to `evals`. Never touches `y`. The accepted-step work
+    /// (`f(t_new, y_new)`, dense output if `dense`) is done when `err ≤ 1` or `finish`.
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
-        t: f64,
-        t_new: f64,
-        h: f64,
-        y: &[f64],
-        opts: &Options,
-        dense: bool,
-        finish: bool,
+        step: Step<'_>,
         evals: &mut usize,
     ) -> Trial;
 
     /// Accept the last attempt: write the new state into `y` and move `f(t_new, y_new)` into
     /// the first-stage slot.
-    fn commit(&mut self, y: &mut [f64]);
+    #[inline]
+    fn commit(&mut self, y: &mut [f64]) {
+        let Slots { k, yn, .. } = self.slots();
+        y.copy_from_slice(yn);
+        k.swap(0, Self::FSAL);
+    }
 
-    /// The dense output of the last accepted attempt (valid if it was computed with `dense`).
-    fn dense(&self, t_old: f64, t_new: f64, h: f64) -> impl DenseOutput + '_;
+    /// The interpolant of the last accepted attempt (valid if it was computed with `dense`).
+    type Poly<'a>: Interpolant
+    where
+        Self: 'a;
+
+    /// The interpolant of the last accepted attempt.
+    fn poly(&self) -> Self::Poly<'_>;
+
+    /// The dense output of the last accepted attempt `[t_old, t_new]` of size `h`.
+    #[inline]
+    fn dense(&self, t_old: f64, t_new: f64, h: f64) -> StepDense<Self::Poly<'_>> {
+        let poly = self.poly();
+        StepDense {
+            t_old,
+            t_new,
+            h,
+            poly,
+        }
+    }
 }
 
 /// What both explicit integrators carry besides their workspace.
@@ -384,9 +442,16 @@ pub(crate) fn run<W: ExplicitRk, S: OdeSystem + ?Sized>(
         let t_new = if last { t_end } else { (*t + h_try).min(t_end) };
         attempts += 1;
         let mut evals = 0;
-        let trial = w.attempt(
-            sys, *t, t_new, h_try, y, &core.opts, dense, false, &mut evals,
-        );
+        let step = Step {
+            t: *t,
+            t_new,
+            h: h_try,
+            y,
+            opts: &core.opts,
+            dense,
+            finish: false,
+        };
+        let trial = w.attempt(sys, step, &mut evals);
         core.stats.rhs_evals += evals;
         match trial {
             Trial::NonFinite { index } => {
@@ -481,7 +546,16 @@ pub(crate) fn fixed<W: ExplicitRk, S: OdeSystem + ?Sized>(
     start(core, w, sys, t, y)?;
     let mut evals = 0;
     let dense = observer.is_some();
-    let trial = w.attempt(sys, t, t_new, h, y, &core.opts, dense, true, &mut evals);
+    let step = Step {
+        t,
+        t_new,
+        h,
+        y,
+        opts: &core.opts,
+        dense,
+        finish: true,
+    };
+    let trial = w.attempt(sys, step, &mut evals);
     core.stats.rhs_evals += evals;
     match trial {
         Trial::NonFinite { index } => Err(OdeError::NonFiniteState { t, h, index }),
@@ -495,3 +569,135 @@ pub(crate) fn fixed<W: ExplicitRk, S: OdeSystem + ?Sized>(
         }
     }
 }
+
+/// The public face of an explicit method: the struct `$ty { core: Core, work: Work }` (its
+/// docs followed by the contract of [`run`], which both methods share), with `new` (with the
+/// PI controller `$ctrl`), `options`, `fixed_step`, `fixed_step_observed` (with the method's
+/// own docs for the last two) and its [`Integrator`](super::Integrator) implementation, all
+/// delegating to [`Core`], [`run`] and [`fixed`].
+macro_rules! explicit_integrator {
+    (
+        $(#[$doc:meta])*
+        pub struct $ty:ident = $ctrl:expr;
+
+        $(#[$fixed_doc:meta])* fn fixed_step;
+        $(#[$observed_doc:meta])* fn fixed_step_observed;
+    ) => {
+        $(#[$doc])*
+        ///
+        /// # Contract of `integrate` (shared with the other explicit method)
+        /// - Stops exactly at `t_end`; no stage is evaluated past it. The last step is
+        ///   clamped, and a remainder below twice the proposed step is split into two equal
+        ///   steps (up to 5 % above the proposal, and not above `h_max`, it is taken as one),
+        ///   so there is no near-zero last step. A `t_end` within rounding of `t` is snapped
+        ///   (`t = t_end`, no evaluation).
+        /// - `f(t, y)` is evaluated afresh at the start of every call (first-same-as-last only
+        ///   inside a call), so inputs changed between calls are seen.
+        /// - The controller's proposed step, not the clamped last one, is kept for the next
+        ///   call ([`Integrator::next_step`]); a clamped step may lower it (when its error says
+        ///   so) but never raise it. [`Integrator::reset`] forgets it; [`Integrator::memory`] /
+        ///   [`Integrator::restore`] round-trip it with the PI memory (`err_prev`) and
+        ///   `h_prev`.
+        /// - Errors, each leaving `(t, y)` at the last accepted point: `DimensionMismatch`
+        ///   (state or system of the wrong size), `InvalidTimeSpan` (`t_end < t` or
+        ///   non-finite), `NonFiniteState` (non-finite initial state or derivative, or more
+        ///   than 5 step retries with a quarter of the step after non-finite stages; after
+        ///   such a failure steps stay below half the failed one for the rest of the call),
+        ///   `StepSizeTooSmall` (proposal below `16 ε |t|`), `TooManySteps` (`max_steps`
+        ///   attempts in one call).
+        #[derive(Debug, Clone)]
+        pub struct $ty {
+            core: Core,
+            work: Work,
+        }
+
+        impl $ty {
+            /// An integrator for systems of dimension `dim`; fails if `options` are invalid for
+            /// `dim`.
+            pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
+                Ok($ty {
+                    core: Core::new(dim, options, $ctrl)?,
+                    work: Work::new(dim),
+                })
+            }
+
+            /// The options in use.
+            pub fn options(&self) -> &Options {
+                &self.core.opts
+            }
+
+            $(#[$fixed_doc])*
+            pub fn fixed_step<S: OdeSystem + ?Sized>(
+                &mut self,
+                sys: &S,
+                t: f64,
+                y: &mut [f64],
+                h: f64,
+            ) -> Result<f64, OdeError> {
+                controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, None)
+            }
+
+            $(#[$observed_doc])*
+            pub fn fixed_step_observed<S: OdeSystem + ?Sized>(
+                &mut self,
+                sys: &S,
+                t: f64,
+                y: &mut [f64],
+                h: f64,
+                observer: &mut dyn FnMut(&dyn DenseOutput),
+            ) -> Result<f64, OdeError> {
+                let observer = Some(observer);
+                controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, observer)
+            }
+        }
+
+        impl Integrator for $ty {
+            fn integrate<S: OdeSystem + ?Sized>(
+                &mut self,
+                sys: &S,
+                t: &mut f64,
+                y: &mut [f64],
+                t_end: f64,
+            ) -> Result<(), OdeError> {
+                controller::run(&mut self.core, &mut self.work, sys, t, y, t_end, None)
+            }
+
+            fn integrate_observed<S: OdeSystem + ?Sized>(
+                &mut self,
+                sys: &S,
+                t: &mut f64,
+                y: &mut [f64],
+                t_end: f64,
+                observer: &mut dyn FnMut(&dyn DenseOutput),
+            ) -> Result<(), OdeError> {
+                let observer = Some(observer);
+                controller::run(&mut self.core, &mut self.work, sys, t, y, t_end, observer)
+            }
+
+            fn reset(&mut self) {
+                self.core.reset();
+            }
+
+            fn stats(&self) -> &Stats {
+                &self.core.stats
+            }
+
+            fn clear_stats(&mut self) {
+                self.core.stats = Stats::default();
+            }
+
+            fn next_step(&self) -> Option<f64> {
+                self.core.h_next
+            }
+
+            fn memory(&self) -> StepMemory {
+                self.core.memory()
+            }
+
+            fn restore(&mut self, memory: StepMemory) {
+                self.core.restore(memory);
+            }
+        }
+    };
+}
+pub(crate) use explicit_integrator;

@@ -5,8 +5,10 @@
 // The tableau is kept with the published digits (the compiler rounds each to the nearest f64).
 #![allow(clippy::excessive_precision)]
 
-use super::controller::{self, first_non_finite, scaled_sq, Core, ExplicitRk, Trial};
-use super::{DenseOutput, Integrator, OdeError, OdeSystem, Options, Stats, StepMemory, Tolerance};
+use super::controller::{self, first_non_finite, scaled_sq, Core, ExplicitRk};
+use super::controller::{Slots, Step, Trial};
+use super::{DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options, Stats};
+use super::{StepMemory, Tolerance};
 
 /// Stages per step (without the first-same-as-last evaluation).
 const STAGES: usize = 12;
@@ -336,27 +338,16 @@ impl Work {
     }
 }
 
-/// Continuous extension of one accepted Dop853 step.
+/// Continuous extension of one accepted Dop853 step: `r₁ … r₈`. Writes `min(out.len(), n)`
+/// components.
 #[derive(Debug)]
-struct Dense<'a> {
-    t_old: f64,
-    t_new: f64,
-    h: f64,
-    cont: &'a [Vec<f64>; 8],
-}
+struct Poly<'a>(&'a [Vec<f64>; 8]);
 
-impl DenseOutput for Dense<'_> {
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn t_new(&self) -> f64 {
-        self.t_new
-    }
-    /// Writes `min(out.len(), n)` components.
-    fn eval(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.t_old) / self.h;
+impl Interpolant for Poly<'_> {
+    fn interpolate(&self, t_old: f64, _t_new: f64, h: f64, t: f64, out: &mut [f64]) {
+        let s = (t - t_old) / h;
         let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5, r6, r7, r8] = self.cont;
+        let [r1, r2, r3, r4, r5, r6, r7, r8] = self.0;
         for (i, o) in out.iter_mut().enumerate().take(r1.len()) {
             let par = r5[i] + s * (r6[i] + s1 * (r7[i] + s * r8[i]));
             *o = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * par)));
@@ -366,28 +357,31 @@ impl DenseOutput for Dense<'_> {
 
 impl ExplicitRk for Work {
     const ORDER: u32 = 8;
+    const FSAL: usize = STAGES;
 
-    fn f0(&mut self) -> &mut [f64] {
-        &mut self.k[0]
-    }
-
-    fn f0_and_scratch(&mut self) -> (&[f64], &mut [f64], &mut [f64]) {
-        let (k0, rest) = self.k.split_at_mut(1);
-        (&k0[0], &mut self.ys, &mut rest[0])
+    fn slots(&mut self) -> Slots<'_> {
+        Slots {
+            k: &mut self.k,
+            ys: &mut self.ys,
+            yn: &self.yn,
+        }
     }
 
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
-        t: f64,
-        t_new: f64,
-        h: f64,
-        y: &[f64],
-        opts: &Options,
-        dense: bool,
-        finish: bool,
+        step: Step<'_>,
         evals: &mut usize,
     ) -> Trial {
+        let Step {
+            t,
+            t_new,
+            h,
+            y,
+            opts,
+            dense,
+            finish,
+        } = step;
         let n = y.len();
         let at = |c: f64| {
             if c == 1.0 {
@@ -465,185 +459,68 @@ impl ExplicitRk for Work {
         Trial::Done { err }
     }
 
-    fn commit(&mut self, y: &mut [f64]) {
-        y.copy_from_slice(&self.yn);
-        self.k.swap(0, STAGES);
-    }
+    type Poly<'a> = Poly<'a>;
 
-    fn dense(&self, t_old: f64, t_new: f64, h: f64) -> impl DenseOutput + '_ {
-        Dense {
-            t_old,
-            t_new,
-            h,
-            cont: &self.cont,
-        }
+    fn poly(&self) -> Poly<'_> {
+        Poly(&self.cont)
     }
 }
 
-/// Dormand–Prince 8(5,3): explicit, 12 stages per step (first-same-as-last), order 8, with
-/// Hairer's combined 5th/3rd-order error estimator and a 7th-order continuous extension
-/// (3 extra stages), as in Hairer–Nørsett–Wanner's DOP853 (*Solving ODEs I*, II.10).
-///
-/// # Method
-/// Stages `kᵢ = f(t + cᵢ h, y + h Σⱼ aᵢⱼ kⱼ)`, `i = 1..12`; solution `y₁ = y + h Σ bᵢ kᵢ`;
-/// `k₁₃ = f(t + h, y₁)` is the next step's `k₁`.
-///
-/// # Error estimate
-/// Two embedded differences, `e₅ = Σ ẽᵢ kᵢ` (order 8 minus order 5) and
-/// `e₃ = Σ bᵢ kᵢ − (b̂₁ k₁ + b̂₉ k₉ + b̂₁₂ k₁₂)` (order 8 minus order 3), are combined as
-///
-/// ```text
-/// err = |h| · ‖e₅‖² / sqrt(‖e₅‖² + 0.01 ‖e₃‖²)
-/// ```
-///
-/// in the weighted RMS norm of [`super`] (weights `atolᵢ + rtol · max(|y₀ᵢ|, |y₁ᵢ|)`).
-/// Asymptotically `err ~ h ‖e₅‖² / (0.1 ‖e₃‖) = O(h⁸)`, which is why the controller uses the
-/// exponent `1/8`; for large steps the 3rd-order part keeps the estimate from being
-/// over-optimistic.
-///
-/// # Dense output
-/// Three more stages (`c = 0.1, 0.2, 7/9`) give, with `θ = (t − t_old)/h`, `θ' = 1 − θ`,
-///
-/// ```text
-/// u(θ) = r₁ + θ (r₂ + θ' (r₃ + θ (r₄ + θ' (r₅ + θ (r₆ + θ' (r₇ + θ r₈)))))),
-/// r₁ = y₀, r₂ = y₁ − y₀, r₃ = h k₁ − r₂, r₄ = r₂ − h k₁₃ − r₃, r₅₊ₘ = h Σᵢ dₘᵢ kᵢ,
-/// ```
-///
-/// 7th-order accurate inside the step (local interpolation error `O(h⁸)`). The 3 extra
-/// evaluations are spent only when an observer asks for dense output
-/// ([`Integrator::integrate_observed`]); [`Integrator::integrate`] costs 12 per step.
-///
-/// # Step control
-/// PI control `ρ = 0.9 · err^(−α) · err_prev^β` with `β = 0.04`, `α = 1/8 − 0.2 β = 0.117`
-/// (Hairer's DOP853 formula for `α`; his default is `β = 0`), `ρ ∈ [1/3, 6]` (his limits), no
-/// growth right after a rejection, `h ≤ h_max`. On a mix of non-stiff test problems (Kepler
-/// e = 0.5, 0.9; Van der Pol μ = 1, 5; a Hopf oscillator; tolerances 1e-6…1e-12) this rejects
-/// a third fewer steps than `β = 0` for 1 % more evaluations. All stage vectors are
-/// allocated in [`Dop853::new`]; a call to `integrate` allocates nothing.
-///
-/// The coefficients are those of the published tableau (30 significant digits, rounded to
-/// `f64` by the compiler); `tests/explicit.rs` verifies orders 8 (solution), 8 (error
-/// estimate, see above) and 7 (dense output) on nonlinear problems.
-///
-/// # Contract of `integrate` (shared with the other explicit method)
-/// - Stops exactly at `t_end`; no stage is evaluated past it. The last step is clamped, and a
-///   remainder below twice the proposed step is split into two equal steps (up to 5 % above
-///   the proposal, and not above `h_max`, it is taken as one), so there is no near-zero last
-///   step. A `t_end` within
-///   rounding of `t` is snapped (`t = t_end`, no evaluation).
-/// - `f(t, y)` is evaluated afresh at the start of every call (first-same-as-last only inside
-///   a call), so inputs changed between calls are seen.
-/// - The controller's proposed step, not the clamped last one, is kept for the next call
-///   ([`Integrator::next_step`]); a clamped step may lower it (when its error says so) but
-///   never raise it. [`Integrator::reset`] forgets it; [`Integrator::memory`] /
-///   [`Integrator::restore`] round-trip it with the PI memory (`err_prev`) and `h_prev`.
-/// - Errors, each leaving `(t, y)` at the last accepted point: `DimensionMismatch` (state or
-///   system of the wrong size), `InvalidTimeSpan` (`t_end < t` or non-finite),
-///   `NonFiniteState` (non-finite initial state or derivative, or more than 5 step retries
-///   with a quarter of the step after non-finite stages; after such a failure steps stay
-///   below half the failed one for the rest of the call), `StepSizeTooSmall`
-///   (proposal below `16 ε |t|`), `TooManySteps` (`max_steps` attempts in one call).
-#[derive(Debug, Clone)]
-pub struct Dop853 {
-    core: Core,
-    work: Work,
-}
-
-impl Dop853 {
-    /// An integrator for systems of dimension `dim`; fails if `options` are invalid for `dim`.
-    pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
-        Ok(Dop853 {
-            core: Core::new(dim, options, controller::PiController::dop853())?,
-            work: Work::new(dim),
-        })
-    }
-
-    /// The options in use.
-    pub fn options(&self) -> &Options {
-        &self.core.opts
-    }
+controller::explicit_integrator! {
+    /// Dormand–Prince 8(5,3): explicit, 12 stages per step (first-same-as-last), order 8, with
+    /// Hairer's combined 5th/3rd-order error estimator and a 7th-order continuous extension
+    /// (3 extra stages), as in Hairer–Nørsett–Wanner's DOP853 (*Solving ODEs I*, II.10).
+    ///
+    /// # Method
+    /// Stages `kᵢ = f(t + cᵢ h, y + h Σⱼ aᵢⱼ kⱼ)`, `i = 1..12`; solution `y₁ = y + h Σ bᵢ kᵢ`;
+    /// `k₁₃ = f(t + h, y₁)` is the next step's `k₁`.
+    ///
+    /// # Error estimate
+    /// Two embedded differences, `e₅ = Σ ẽᵢ kᵢ` (order 8 minus order 5) and
+    /// `e₃ = Σ bᵢ kᵢ − (b̂₁ k₁ + b̂₉ k₉ + b̂₁₂ k₁₂)` (order 8 minus order 3), are combined as
+    ///
+    /// ```text
+    /// err = |h| · ‖e₅‖² / sqrt(‖e₅‖² + 0.01 ‖e₃‖²)
+    /// ```
+    ///
+    /// in the weighted RMS norm of [`super`] (weights `atolᵢ + rtol · max(|y₀ᵢ|, |y₁ᵢ|)`).
+    /// Asymptotically `err ~ h ‖e₅‖² / (0.1 ‖e₃‖) = O(h⁸)`, which is why the controller uses the
+    /// exponent `1/8`; for large steps the 3rd-order part keeps the estimate from being
+    /// over-optimistic.
+    ///
+    /// # Dense output
+    /// Three more stages (`c = 0.1, 0.2, 7/9`) give, with `θ = (t − t_old)/h`, `θ' = 1 − θ`,
+    ///
+    /// ```text
+    /// u(θ) = r₁ + θ (r₂ + θ' (r₃ + θ (r₄ + θ' (r₅ + θ (r₆ + θ' (r₇ + θ r₈)))))),
+    /// r₁ = y₀, r₂ = y₁ − y₀, r₃ = h k₁ − r₂, r₄ = r₂ − h k₁₃ − r₃, r₅₊ₘ = h Σᵢ dₘᵢ kᵢ,
+    /// ```
+    ///
+    /// 7th-order accurate inside the step (local interpolation error `O(h⁸)`). The 3 extra
+    /// evaluations are spent only when an observer asks for dense output
+    /// ([`Integrator::integrate_observed`]); [`Integrator::integrate`] costs 12 per step.
+    ///
+    /// # Step control
+    /// PI control `ρ = 0.9 · err^(−α) · err_prev^β` with `β = 0.04`, `α = 1/8 − 0.2 β = 0.117`
+    /// (Hairer's DOP853 formula for `α`; his default is `β = 0`), `ρ ∈ [1/3, 6]` (his limits), no
+    /// growth right after a rejection, `h ≤ h_max`. On a mix of non-stiff test problems (Kepler
+    /// e = 0.5, 0.9; Van der Pol μ = 1, 5; a Hopf oscillator; tolerances 1e-6…1e-12) this rejects
+    /// a third fewer steps than `β = 0` for 1 % more evaluations. All stage vectors are
+    /// allocated in [`Dop853::new`]; a call to `integrate` allocates nothing.
+    ///
+    /// The coefficients are those of the published tableau (30 significant digits, rounded to
+    /// `f64` by the compiler); `tests/explicit.rs` verifies orders 8 (solution), 8 (error
+    /// estimate, see above) and 7 (dense output) on nonlinear problems.
+    pub struct Dop853 = controller::PiController::dop853();
 
     /// One step of size `h > 0` from `(t, y)` **without** error control: `y` becomes the
     /// order-8 solution at `t + h`, and the combined error estimate (weighted norm, as used by
     /// the controller) is returned. `f(t, y)` is evaluated afresh (11 + 1 + 1 evaluations).
     /// For convergence studies; the step-size memory is not touched.
-    pub fn fixed_step<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut [f64],
-        h: f64,
-    ) -> Result<f64, OdeError> {
-        controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, None)
-    }
-
+    fn fixed_step;
     /// As [`fixed_step`](Self::fixed_step), passing the step's dense output to `observer`
     /// (3 more evaluations).
-    pub fn fixed_step_observed<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut [f64],
-        h: f64,
-        observer: &mut dyn FnMut(&dyn DenseOutput),
-    ) -> Result<f64, OdeError> {
-        controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, Some(observer))
-    }
-}
-
-impl Integrator for Dop853 {
-    fn integrate<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end: f64,
-    ) -> Result<(), OdeError> {
-        controller::run(&mut self.core, &mut self.work, sys, t, y, t_end, None)
-    }
-
-    fn integrate_observed<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end: f64,
-        observer: &mut dyn FnMut(&dyn DenseOutput),
-    ) -> Result<(), OdeError> {
-        controller::run(
-            &mut self.core,
-            &mut self.work,
-            sys,
-            t,
-            y,
-            t_end,
-            Some(observer),
-        )
-    }
-
-    fn reset(&mut self) {
-        self.core.reset();
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.core.stats
-    }
-
-    fn clear_stats(&mut self) {
-        self.core.stats = Stats::default();
-    }
-
-    fn next_step(&self) -> Option<f64> {
-        self.core.h_next
-    }
-
-    fn memory(&self) -> StepMemory {
-        self.core.memory()
-    }
-
-    fn restore(&mut self, memory: StepMemory) {
-        self.core.restore(memory);
-    }
+    fn fixed_step_observed;
 }
 
 #[cfg(test)]

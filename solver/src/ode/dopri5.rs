@@ -2,8 +2,10 @@
 //!
 //! The method, its error estimate, dense output and step control are documented on [`Dopri5`].
 
-use super::controller::{self, first_non_finite, scaled_sq, weight, Core, ExplicitRk, Trial};
-use super::{DenseOutput, Integrator, OdeError, OdeSystem, Options, Stats, StepMemory};
+use super::controller::{self, first_non_finite, scaled_sq, weight, Core, ExplicitRk};
+use super::controller::{Slots, Step, Trial};
+use super::StepMemory;
+use super::{DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options, Stats};
 
 /// Nodes `cᵢ`.
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -120,27 +122,16 @@ impl Work {
     }
 }
 
-/// Continuous extension of one accepted Dopri5 step.
+/// Continuous extension of one accepted Dopri5 step: `r₁ … r₅`. Writes `min(out.len(), n)`
+/// components.
 #[derive(Debug)]
-struct Dense<'a> {
-    t_old: f64,
-    t_new: f64,
-    h: f64,
-    cont: &'a [Vec<f64>; 5],
-}
+struct Poly<'a>(&'a [Vec<f64>; 5]);
 
-impl DenseOutput for Dense<'_> {
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn t_new(&self) -> f64 {
-        self.t_new
-    }
-    /// Writes `min(out.len(), n)` components.
-    fn eval(&self, t: f64, out: &mut [f64]) {
-        let th = (t - self.t_old) / self.h;
+impl Interpolant for Poly<'_> {
+    fn interpolate(&self, t_old: f64, _t_new: f64, h: f64, t: f64, out: &mut [f64]) {
+        let th = (t - t_old) / h;
         let th1 = 1.0 - th;
-        let [r1, r2, r3, r4, r5] = self.cont;
+        let [r1, r2, r3, r4, r5] = self.0;
         for (i, o) in out.iter_mut().enumerate().take(r1.len()) {
             *o = r1[i] + th * (r2[i] + th1 * (r3[i] + th * (r4[i] + th1 * r5[i])));
         }
@@ -149,28 +140,31 @@ impl DenseOutput for Dense<'_> {
 
 impl ExplicitRk for Work {
     const ORDER: u32 = 5;
+    const FSAL: usize = 6;
 
-    fn f0(&mut self) -> &mut [f64] {
-        &mut self.k[0]
-    }
-
-    fn f0_and_scratch(&mut self) -> (&[f64], &mut [f64], &mut [f64]) {
-        let (k0, rest) = self.k.split_at_mut(1);
-        (&k0[0], &mut self.ys, &mut rest[0])
+    fn slots(&mut self) -> Slots<'_> {
+        Slots {
+            k: &mut self.k,
+            ys: &mut self.ys,
+            yn: &self.yn,
+        }
     }
 
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
-        t: f64,
-        t_new: f64,
-        h: f64,
-        y: &[f64],
-        opts: &Options,
-        dense: bool,
-        finish: bool,
+        step: Step<'_>,
         evals: &mut usize,
     ) -> Trial {
+        let Step {
+            t,
+            t_new,
+            h,
+            y,
+            opts,
+            dense,
+            finish,
+        } = step;
         let n = y.len();
         // Stages 2..6 (stage 6 has c = 1: evaluated exactly at t_new, never past it).
         macro_rules! stages {
@@ -234,165 +228,48 @@ impl ExplicitRk for Work {
         Trial::Done { err }
     }
 
-    fn commit(&mut self, y: &mut [f64]) {
-        y.copy_from_slice(&self.yn);
-        self.k.swap(0, 6);
-    }
+    type Poly<'a> = Poly<'a>;
 
-    fn dense(&self, t_old: f64, t_new: f64, h: f64) -> impl DenseOutput + '_ {
-        Dense {
-            t_old,
-            t_new,
-            h,
-            cont: &self.cont,
-        }
+    fn poly(&self) -> Poly<'_> {
+        Poly(&self.cont)
     }
 }
 
-/// Dormand–Prince 5(4): explicit, 7 stages (6 per step with first-same-as-last), order 5
-/// with an embedded order-4 error estimate and Shampine's 4th-order continuous extension.
-///
-/// # Method
-/// With `kᵢ = f(t + cᵢ h, y + h Σⱼ aᵢⱼ kⱼ)` the step is `y₁ = y + h Σ bᵢ kᵢ` (`b = a₇·`, so
-/// `k₇ = f(t + h, y₁)` is the next step's `k₁`) and the error estimate is
-/// `e = h Σ eᵢ kᵢ` (difference of the order-5 and order-4 solutions, local extrapolation).
-/// The step is accepted when the weighted RMS norm of `e` is at most 1 (see [`super`]).
-///
-/// # Dense output
-/// As in Hairer's DOPRI5: with `θ = (t − t_old)/h`, `θ' = 1 − θ`,
-///
-/// ```text
-/// u(θ) = r₁ + θ (r₂ + θ' (r₃ + θ (r₄ + θ' r₅))),
-/// r₁ = y₀,  r₂ = y₁ − y₀,  r₃ = h k₁ − r₂,  r₄ = r₂ − h k₇ − r₃,  r₅ = h Σ dᵢ kᵢ,
-/// ```
-///
-/// a quartic that matches `y₀`, `y₁`, `f(y₀)`, `f(y₁)` and is 4th-order accurate inside the
-/// step (local interpolation error `O(h⁵)`). It costs no extra evaluation.
-///
-/// # Step control
-/// PI control with Hairer's DOPRI5 parameters: `ρ = 0.9 · err^(−α) · err_prev^β`, `β = 0.04`,
-/// `α = 0.2 − 0.75 β = 0.17`, `ρ ∈ [0.2, 10]`, no growth right after a rejection,
-/// `h ≤ h_max`. All stage vectors are allocated in [`Dopri5::new`]; a call to `integrate`
-/// allocates nothing.
-///
-/// # Contract of `integrate` (shared with the other explicit method)
-/// - Stops exactly at `t_end`; no stage is evaluated past it. The last step is clamped, and a
-///   remainder below twice the proposed step is split into two equal steps (up to 5 % above
-///   the proposal, and not above `h_max`, it is taken as one), so there is no near-zero last
-///   step. A `t_end` within
-///   rounding of `t` is snapped (`t = t_end`, no evaluation).
-/// - `f(t, y)` is evaluated afresh at the start of every call (first-same-as-last only inside
-///   a call), so inputs changed between calls are seen.
-/// - The controller's proposed step, not the clamped last one, is kept for the next call
-///   ([`Integrator::next_step`]); a clamped step may lower it (when its error says so) but
-///   never raise it. [`Integrator::reset`] forgets it; [`Integrator::memory`] /
-///   [`Integrator::restore`] round-trip it with the PI memory (`err_prev`) and `h_prev`.
-/// - Errors, each leaving `(t, y)` at the last accepted point: `DimensionMismatch` (state or
-///   system of the wrong size), `InvalidTimeSpan` (`t_end < t` or non-finite),
-///   `NonFiniteState` (non-finite initial state or derivative, or more than 5 step retries
-///   with a quarter of the step after non-finite stages; after such a failure steps stay
-///   below half the failed one for the rest of the call), `StepSizeTooSmall`
-///   (proposal below `16 ε |t|`), `TooManySteps` (`max_steps` attempts in one call).
-#[derive(Debug, Clone)]
-pub struct Dopri5 {
-    core: Core,
-    work: Work,
-}
-
-impl Dopri5 {
-    /// An integrator for systems of dimension `dim`; fails if `options` are invalid for `dim`.
-    pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
-        Ok(Dopri5 {
-            core: Core::new(dim, options, controller::PiController::dopri5())?,
-            work: Work::new(dim),
-        })
-    }
-
-    /// The options in use.
-    pub fn options(&self) -> &Options {
-        &self.core.opts
-    }
+controller::explicit_integrator! {
+    /// Dormand–Prince 5(4): explicit, 7 stages (6 per step with first-same-as-last), order 5
+    /// with an embedded order-4 error estimate and Shampine's 4th-order continuous extension.
+    ///
+    /// # Method
+    /// With `kᵢ = f(t + cᵢ h, y + h Σⱼ aᵢⱼ kⱼ)` the step is `y₁ = y + h Σ bᵢ kᵢ` (`b = a₇·`, so
+    /// `k₇ = f(t + h, y₁)` is the next step's `k₁`) and the error estimate is
+    /// `e = h Σ eᵢ kᵢ` (difference of the order-5 and order-4 solutions, local extrapolation).
+    /// The step is accepted when the weighted RMS norm of `e` is at most 1 (see [`super`]).
+    ///
+    /// # Dense output
+    /// As in Hairer's DOPRI5: with `θ = (t − t_old)/h`, `θ' = 1 − θ`,
+    ///
+    /// ```text
+    /// u(θ) = r₁ + θ (r₂ + θ' (r₃ + θ (r₄ + θ' r₅))),
+    /// r₁ = y₀,  r₂ = y₁ − y₀,  r₃ = h k₁ − r₂,  r₄ = r₂ − h k₇ − r₃,  r₅ = h Σ dᵢ kᵢ,
+    /// ```
+    ///
+    /// a quartic that matches `y₀`, `y₁`, `f(y₀)`, `f(y₁)` and is 4th-order accurate inside the
+    /// step (local interpolation error `O(h⁵)`). It costs no extra evaluation.
+    ///
+    /// # Step control
+    /// PI control with Hairer's DOPRI5 parameters: `ρ = 0.9 · err^(−α) · err_prev^β`, `β = 0.04`,
+    /// `α = 0.2 − 0.75 β = 0.17`, `ρ ∈ [0.2, 10]`, no growth right after a rejection,
+    /// `h ≤ h_max`. All stage vectors are allocated in [`Dopri5::new`]; a call to `integrate`
+    /// allocates nothing.
+    pub struct Dopri5 = controller::PiController::dopri5();
 
     /// One step of size `h > 0` from `(t, y)` **without** error control: `y` becomes the
     /// order-5 solution at `t + h`, and the weighted norm of the embedded error estimate is
     /// returned. `f(t, y)` is evaluated afresh (6 + 1 evaluations). For convergence studies;
     /// the step-size memory is not touched.
-    pub fn fixed_step<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut [f64],
-        h: f64,
-    ) -> Result<f64, OdeError> {
-        controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, None)
-    }
-
+    fn fixed_step;
     /// As [`fixed_step`](Self::fixed_step), passing the step's dense output to `observer`.
-    pub fn fixed_step_observed<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &mut [f64],
-        h: f64,
-        observer: &mut dyn FnMut(&dyn DenseOutput),
-    ) -> Result<f64, OdeError> {
-        controller::fixed(&mut self.core, &mut self.work, sys, t, y, h, Some(observer))
-    }
-}
-
-impl Integrator for Dopri5 {
-    fn integrate<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end: f64,
-    ) -> Result<(), OdeError> {
-        controller::run(&mut self.core, &mut self.work, sys, t, y, t_end, None)
-    }
-
-    fn integrate_observed<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: &mut f64,
-        y: &mut [f64],
-        t_end: f64,
-        observer: &mut dyn FnMut(&dyn DenseOutput),
-    ) -> Result<(), OdeError> {
-        controller::run(
-            &mut self.core,
-            &mut self.work,
-            sys,
-            t,
-            y,
-            t_end,
-            Some(observer),
-        )
-    }
-
-    fn reset(&mut self) {
-        self.core.reset();
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.core.stats
-    }
-
-    fn clear_stats(&mut self) {
-        self.core.stats = Stats::default();
-    }
-
-    fn next_step(&self) -> Option<f64> {
-        self.core.h_next
-    }
-
-    fn memory(&self) -> StepMemory {
-        self.core.memory()
-    }
-
-    fn restore(&mut self, memory: StepMemory) {
-        self.core.restore(memory);
-    }
+    fn fixed_step_observed;
 }
 
 #[cfg(test)]

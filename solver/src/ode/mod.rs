@@ -83,6 +83,36 @@ pub trait DenseOutput {
     fn eval(&self, t: f64, out: &mut [f64]);
 }
 
+/// The interpolant of one step, evaluated through [`StepDense`].
+pub(crate) trait Interpolant {
+    /// The interpolated state at `t` of the step `[t_old, t_new]` of size `h` into `out`.
+    fn interpolate(&self, t_old: f64, t_new: f64, h: f64, t: f64, out: &mut [f64]);
+}
+
+/// The [`DenseOutput`] of one step `[t_old, t_new]` of size `h`: the step's span and its
+/// method-specific interpolant `poly`.
+#[derive(Debug)]
+pub(crate) struct StepDense<P> {
+    pub t_old: f64,
+    pub t_new: f64,
+    pub h: f64,
+    pub poly: P,
+}
+
+impl<P: Interpolant> DenseOutput for StepDense<P> {
+    fn t_old(&self) -> f64 {
+        self.t_old
+    }
+    fn t_new(&self) -> f64 {
+        self.t_new
+    }
+    #[inline]
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        self.poly
+            .interpolate(self.t_old, self.t_new, self.h, t, out);
+    }
+}
+
 /// An adaptive one-step method.
 pub trait Integrator {
     /// Advance `(t, y)` to `t_end ≥ t`. On success `*t == t_end` exactly.
