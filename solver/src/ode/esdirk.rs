@@ -46,14 +46,11 @@
 //! Cubic Hermite interpolation of `(y₀, k₁)` and `(y₁, k₆)` on the step: third order
 //! (interpolation error `O(h⁴)`), continuous with continuous derivative across steps.
 
+use super::controller::first_non_finite;
+use super::implicit::{implicit_integrator, newton_too_slow, Core, SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
-use super::radau5::{
-    check_call, eval_jacobian, first_non_finite, MAX_NEWTON_FAILURES, MAX_SINGULAR,
-};
-use super::{
-    error_norm, initial_step, span_is_negligible, DenseOutput, FdWorkspace, Integrator, OdeError,
-    OdeSystem, Options, Stats, StepMemory,
-};
+use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
+use super::{Stats, StepDense, StepMemory};
 
 const S: usize = 6;
 const GAMMA: f64 = 0.25;
@@ -108,33 +105,16 @@ const E: [f64; S] = [
     -5247.0 / 225920.0,
 ];
 
-/// Newton iterations per stage.
-const NIT: usize = 7;
-/// Newton iterations per step in fixed-step mode.
-const NIT_FIXED: usize = 50;
-/// Recompute the Jacobian after a step whose worst stage contraction exceeded this.
-const THET: f64 = 0.001;
 /// Newton stopping threshold κ (scaled norm; see the module doc).
 const FNEWT: f64 = 1e-3;
-const QUOT1: f64 = 1.0;
-const QUOT2: f64 = 1.2;
-const SAFE: f64 = 0.9;
-const FACL: f64 = 5.0;
-const FACR: f64 = 0.125;
-const STRETCH: f64 = 1.1;
 
 /// ESDIRK4(3)6L\[2\]SA with simplified Newton and Jacobian/LU reuse.
 #[derive(Debug, Clone)]
 pub struct Esdirk {
-    n: usize,
-    opts: Options,
+    core: Core,
     fnewt: f64,
-    jac: Vec<f64>,
-    jac_ok: bool,
-    jac_fresh: bool,
     lu: DenseLu<f64>,
     lu_h: f64,
-    fd: FdWorkspace,
     /// Stage derivatives `k₁..k₆`, each of length `n`.
     k: Vec<f64>,
     /// `f(t, y)` at the step start (valid when `f0_ok`; `k₁`).
@@ -148,33 +128,20 @@ pub struct Esdirk {
     y1: Vec<f64>,
     /// Dense output of the last accepted step: `[y₀, k₁, y₁, k₆]`.
     dense: Vec<f64>,
-    fixed_step: Option<f64>,
-
-    h_next: Option<f64>,
-    h_acc: f64,
-    err_acc: f64,
-    faccon: f64,
-    stats: Stats,
 }
 
-struct EsdirkDense<'a> {
+/// Dense output of one ESDIRK step: the cubic Hermite interpolant of `d = [y₀, k₁, y₁, k₆]`
+/// of dimension `n` (on the step's own span `t_new − t_old`).
+struct Poly<'a> {
     d: &'a [f64],
     n: usize,
-    t_old: f64,
-    t_new: f64,
 }
 
-impl DenseOutput for EsdirkDense<'_> {
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn t_new(&self) -> f64 {
-        self.t_new
-    }
-    fn eval(&self, t: f64, out: &mut [f64]) {
+impl Interpolant for Poly<'_> {
+    fn interpolate(&self, t_old: f64, t_new: f64, _h: f64, t: f64, out: &mut [f64]) {
         let n = self.n;
-        let h = self.t_new - self.t_old;
-        let s = (t - self.t_old) / h;
+        let h = t_new - t_old;
+        let s = (t - t_old) / h;
         let s2 = s * s;
         let s3 = s2 * s;
         let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
@@ -197,7 +164,8 @@ enum StageSolve {
 impl Esdirk {
     /// An ESDIRK integrator for systems of dimension `dim`.
     pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
-        options.validate(dim)?;
+        let core = Core::new(dim, options)?;
+        let options = &core.opts;
         let fnewt = if options.rtol > 0.0 {
             (10.0 * f64::EPSILON / options.rtol).max(FNEWT)
         } else {
@@ -205,15 +173,10 @@ impl Esdirk {
         };
         let n = dim;
         Ok(Esdirk {
-            n,
-            opts: options,
+            core,
             fnewt,
-            jac: vec![0.0; n * n],
-            jac_ok: false,
-            jac_fresh: false,
             lu: DenseLu::new(n),
             lu_h: 0.0,
-            fd: FdWorkspace::new(n),
             k: vec![0.0; S * n],
             f0: vec![0.0; n],
             ystage: vec![0.0; n],
@@ -224,18 +187,12 @@ impl Esdirk {
             scal: vec![0.0; n],
             y1: vec![0.0; n],
             dense: vec![0.0; 4 * n],
-            fixed_step: None,
-            h_next: None,
-            h_acc: 0.0,
-            err_acc: 0.0,
-            faccon: 1.0,
-            stats: Stats::default(),
         })
     }
 
     /// The options in use.
     pub fn options(&self) -> &Options {
-        &self.opts
+        &self.core.opts
     }
 
     /// The method's Butcher tableau `(A, b, b̂, c)` with the diagonal `γ` filled in.
@@ -252,44 +209,25 @@ impl Esdirk {
         (a, B, bhat, C)
     }
 
-    /// Newton iteration limit: generous in fixed-step mode, where the step cannot shrink.
-    fn nit(&self) -> usize {
-        if self.fixed_step.is_some() {
-            NIT_FIXED
-        } else {
-            NIT
-        }
-    }
-
     /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
     /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
     /// failure is an error. `None` returns to adaptive stepping.
     pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
-        if let Some(h) = h {
-            if !h.is_finite() || h <= 0.0 {
-                return Err(OdeError::InvalidOptions {
-                    name: "fixed_step",
-                    value: h,
-                    reason: "must be finite and > 0",
-                });
-            }
-        }
-        self.fixed_step = h;
-        Ok(())
+        self.core.set_fixed_step(h)
     }
 
     fn factor(&mut self, h: f64) -> Result<(), SingularPivot> {
         self.lu_h = 0.0;
-        let n = self.n;
+        let n = self.core.n;
         let hg = h * GAMMA;
         let a = self.lu.matrix_mut();
         for j in 0..n {
             for i in 0..n {
-                a[i + j * n] = -hg * self.jac[i + j * n];
+                a[i + j * n] = -hg * self.core.jac[i + j * n];
             }
             a[j + j * n] += 1.0;
         }
-        self.stats.lu_decomps += 1;
+        self.core.stats.lu_decomps += 1;
         self.lu.factor()?;
         self.lu_h = h;
         Ok(())
@@ -305,7 +243,7 @@ impl Esdirk {
         h: f64,
         theta_max: &mut f64,
     ) -> StageSolve {
-        let n = self.n;
+        let n = self.core.n;
         let hg = h * GAMMA;
         // Explicit part r = y + h Σ_{j<i} a_ij k_j; predictor: the previous stage value
         // (`ystage` holds it; y₀ for i = 1), which stays on the slow manifold of stiff
@@ -320,22 +258,22 @@ impl Esdirk {
             }
             self.rhs[m] = y[m] + h * s;
         }
-        self.faccon = self.faccon.max(f64::EPSILON).powf(0.8);
+        self.core.faccon = self.core.faccon.max(f64::EPSILON).powf(0.8);
         let mut dynold = 0.0;
         let mut newt = 0;
         loop {
-            let nit = self.nit();
+            let nit = self.core.nit();
             if newt >= nit {
                 return StageSolve::Failed;
             }
             sys.rhs(ti, &self.ystage, &mut self.ftmp);
-            self.stats.rhs_evals += 1;
+            self.core.stats.rhs_evals += 1;
             for m in 0..n {
                 self.delta[m] = self.rhs[m] + hg * self.ftmp[m] - self.ystage[m];
             }
             self.lu.solve_in_place(&mut self.delta);
             newt += 1;
-            self.stats.newton_iters += 1;
+            self.core.stats.newton_iters += 1;
             let mut sum = 0.0;
             for m in 0..n {
                 let d = self.delta[m] / self.scal[m];
@@ -349,13 +287,12 @@ impl Esdirk {
                 let theta = dyno / dynold;
                 *theta_max = theta_max.max(theta);
                 if theta < 0.99 {
-                    self.faccon = theta / (1.0 - theta);
+                    self.core.faccon = theta / (1.0 - theta);
+                    let faccon = self.core.faccon;
                     if newt < nit {
-                        let dyth =
-                            self.faccon * dyno * theta.powi((nit - 1 - newt) as i32) / self.fnewt;
-                        if dyth >= 1.0 {
-                            let qnewt = dyth.clamp(1e-4, 20.0);
-                            let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + (nit - 1 - newt) as f64));
+                        if let Some(factor) =
+                            newton_too_slow(faccon, dyno, theta, nit, newt, self.fnewt)
+                        {
                             return StageSolve::Slow { factor };
                         }
                     }
@@ -367,7 +304,7 @@ impl Esdirk {
             for m in 0..n {
                 self.ystage[m] += self.delta[m];
             }
-            if self.faccon * dyno <= self.fnewt {
+            if self.core.faccon * dyno <= self.fnewt {
                 break;
             }
         }
@@ -379,8 +316,9 @@ impl Esdirk {
     }
 }
 
-impl Integrator for Esdirk {
-    fn integrate_observed<Sys: OdeSystem + ?Sized>(
+impl Esdirk {
+    /// The step loop of [`Integrator::integrate_observed`].
+    fn run<Sys: OdeSystem + ?Sized>(
         &mut self,
         sys: &Sys,
         t: &mut f64,
@@ -388,108 +326,34 @@ impl Integrator for Esdirk {
         t_end: f64,
         observer: &mut dyn FnMut(&dyn DenseOutput),
     ) -> Result<(), OdeError> {
-        let n = self.n;
-        check_call(n, sys, *t, y, t_end)?;
-        if span_is_negligible(*t, t_end) {
-            *t = t_end;
+        let n = self.core.n;
+        if !self.core.start(sys, t, y, t_end)? {
             return Ok(());
         }
-        sys.rhs(*t, y, &mut self.f0);
-        self.stats.rhs_evals += 1;
-        if let Some(index) = first_non_finite(&self.f0) {
-            return Err(OdeError::NonFiniteState {
-                t: *t,
-                h: 0.0,
-                index,
-            });
-        }
+        self.core.eval_f0(sys, *t, y, &mut self.f0, 0.0)?;
         // `f0_exact`: f0 is a true evaluation (needed by the finite-difference Jacobian).
         let mut f0_exact = true;
         let span = t_end - *t;
-        let mut h = match self.fixed_step.or(self.h_next).or(self.opts.h_init) {
-            Some(h) => h,
-            None => {
-                let h0 = initial_step(
-                    sys,
-                    *t,
-                    y,
-                    &self.f0,
-                    3,
-                    span,
-                    &self.opts,
-                    &mut self.ystage,
-                    &mut self.ftmp,
-                );
-                self.stats.rhs_evals += 1;
-                h0
-            }
-        };
-        h = h.min(self.opts.h_max);
-        let mut reject = false;
-        let mut n_singular = 0;
-        let mut n_newton_fail = 0;
-        let mut attempts = 0usize;
-        let mut need_jac = !self.jac_ok;
+        let (f0, ys, ft) = (&self.f0, &mut self.ystage, &mut self.ftmp);
+        let h = self.core.first_step(sys, *t, y, f0, span, ys, ft);
+        let mut a = self.core.attempts(h);
         loop {
-            if attempts >= self.opts.max_steps {
-                self.h_next = Some(h);
-                return Err(OdeError::TooManySteps {
-                    t: *t,
-                    h,
-                    max_steps: self.opts.max_steps,
-                });
-            }
-            attempts += 1;
-            let rem = t_end - *t;
-            let last = h * STRETCH >= rem;
-            let h_step = if last { rem } else { h };
-            if 0.1 * h_step.abs() <= t.abs() * f64::EPSILON || h_step <= 0.0 {
-                self.h_next = Some(h);
-                return Err(OdeError::StepSizeTooSmall {
-                    t: *t,
-                    h: h_step,
-                    h_min: 10.0 * t.abs() * f64::EPSILON,
-                });
-            }
+            let (h_step, last) = self.core.plan(&mut a, *t, t_end)?;
             for m in 0..n {
-                self.scal[m] = self.opts.atol.get(m) + self.opts.rtol * y[m].abs();
+                self.scal[m] = self.core.opts.atol.get(m) + self.core.opts.rtol * y[m].abs();
             }
-            if need_jac {
+            if a.need_jac {
                 if !f0_exact {
                     sys.rhs(*t, y, &mut self.f0);
-                    self.stats.rhs_evals += 1;
+                    self.core.stats.rhs_evals += 1;
                     f0_exact = true;
                 }
-                eval_jacobian(
-                    sys,
-                    *t,
-                    y,
-                    &self.f0,
-                    &self.opts,
-                    &mut self.fd,
-                    &mut self.jac,
-                    &mut self.stats,
-                );
-                self.jac_ok = true;
-                self.jac_fresh = true;
+                self.core.eval_jacobian(sys, *t, y, &self.f0);
                 self.lu_h = 0.0;
             }
             if self.lu_h != h_step || !self.lu.is_factored() {
                 if let Err(e) = self.factor(h_step) {
-                    n_singular += 1;
-                    self.stats.rejected += 1;
-                    if n_singular >= MAX_SINGULAR || self.fixed_step.is_some() {
-                        self.h_next = Some(h);
-                        return Err(OdeError::SingularMatrix {
-                            t: *t,
-                            h: h_step,
-                            pivot: e.index,
-                            dim: e.dim,
-                        });
-                    }
-                    h = 0.5 * h_step;
-                    reject = true;
-                    need_jac = !self.jac_fresh;
+                    self.core.singular(&mut a, e, *t, h_step)?;
                     continue;
                 }
             }
@@ -508,36 +372,27 @@ impl Integrator for Esdirk {
                     break;
                 }
             }
+            let fixed = self.core.fixed_step.is_some();
             match outcome {
                 StageSolve::Converged => {}
-                StageSolve::Slow { factor } if self.fixed_step.is_none() => {
-                    self.stats.rejected += 1;
-                    reject = true;
-                    if self.jac_fresh {
-                        h = factor * h_step;
+                StageSolve::Slow { factor } if !fixed => {
+                    self.core.stats.rejected += 1;
+                    a.reject = true;
+                    if self.core.jac_fresh {
+                        a.h = factor * h_step;
                     } else {
-                        need_jac = true;
+                        a.need_jac = true;
                     }
                     continue;
                 }
                 _ => {
-                    n_newton_fail += 1;
-                    self.stats.rejected += 1;
-                    if n_newton_fail >= MAX_NEWTON_FAILURES
-                        || (self.fixed_step.is_some() && self.jac_fresh)
-                    {
-                        self.h_next = Some(h);
-                        return Err(OdeError::NewtonFailure {
-                            t: *t,
-                            h: h_step,
-                            failures: n_newton_fail,
-                        });
-                    }
-                    reject = true;
-                    if self.jac_fresh {
-                        h = 0.5 * h_step;
+                    let fatal = fixed && self.core.jac_fresh;
+                    self.core.newton_failed(&mut a, *t, h_step, fatal)?;
+                    a.reject = true;
+                    if self.core.jac_fresh {
+                        a.h = 0.5 * h_step;
                     } else {
-                        need_jac = true;
+                        a.need_jac = true;
                     }
                     continue;
                 }
@@ -551,28 +406,20 @@ impl Integrator for Esdirk {
                 }
                 self.err[m] = h_step * s;
             }
-            let err = if self.fixed_step.is_some() {
+            let err = if fixed {
                 0.0
             } else {
-                let e = error_norm(&self.err, y, &self.y1, self.opts.rtol, &self.opts.atol);
+                let opts = &self.core.opts;
+                let e = error_norm(&self.err, y, &self.y1, opts.rtol, &opts.atol);
                 if e.is_finite() {
                     e.max(1e-10)
                 } else {
                     f64::INFINITY
                 }
             };
-            let mut quot = (err.powf(0.25) / SAFE).clamp(FACR, FACL);
-            let mut h_new = h_step / quot;
+            let quot = Core::quot(err, SAFE);
             if err < 1.0 {
-                if self.h_acc > 0.0 && err > 0.0 {
-                    let facgus = ((self.h_acc / h_step) * (err * err / self.err_acc).powf(0.25)
-                        / SAFE)
-                        .clamp(FACR, FACL);
-                    quot = quot.max(facgus);
-                    h_new = h_step / quot;
-                }
-                self.h_acc = h_step;
-                self.err_acc = err.max(1e-2);
+                let h_new = self.core.accepted(err, h_step, quot);
                 let t_old = *t;
                 let k6 = (S - 1) * n;
                 for m in 0..n {
@@ -585,95 +432,50 @@ impl Integrator for Esdirk {
                 }
                 f0_exact = false;
                 *t = if last { t_end } else { *t + h_step };
-                self.stats.steps += 1;
-                n_singular = 0;
-                n_newton_fail = 0;
-                self.jac_fresh = false;
+                self.core.stats.steps += 1;
+                a.singular = 0;
+                a.newton_failures = 0;
+                self.core.jac_fresh = false;
                 if let Some(index) = first_non_finite(y) {
-                    self.h_next = Some(h_new);
+                    self.core.h_next = Some(h_new);
                     return Err(OdeError::NonFiniteState {
                         t: *t,
                         h: h_step,
                         index,
                     });
                 }
-                observer(&EsdirkDense {
-                    d: &self.dense,
-                    n,
+                let poly = Poly { d: &self.dense, n };
+                observer(&StepDense {
                     t_old,
                     t_new: *t,
+                    h: h_step,
+                    poly,
                 });
-                h_new = h_new.min(self.opts.h_max);
-                if reject {
-                    h_new = h_new.min(h_step);
-                }
-                reject = false;
+                let h_new = self.core.cap(&mut a, h_new, h_step);
                 let keep = theta_max <= THET;
-                need_jac = !keep;
+                a.need_jac = !keep;
                 if last {
-                    self.h_next = Some(if h_step < h { h_new.max(h) } else { h_new });
-                    if !keep {
-                        self.jac_ok = false;
-                    }
+                    self.core.finish(&a, h_new, h_step, keep);
                     return Ok(());
                 }
-                let qt = h_new / h_step;
-                h = if let Some(hf) = self.fixed_step {
-                    hf
-                } else if keep && (QUOT1..=QUOT2).contains(&qt) {
-                    h_step
-                } else {
-                    h_new
-                };
+                a.h = self.core.next(h_new, h_step, keep);
             } else {
-                self.stats.rejected += 1;
-                reject = true;
-                h = h_new;
-                need_jac = !self.jac_fresh && theta_max > THET;
+                self.core.stats.rejected += 1;
+                a.reject = true;
+                a.h = h_step / quot;
+                a.need_jac = !self.core.jac_fresh && theta_max > THET;
             }
         }
     }
 
-    fn reset(&mut self) {
-        self.jac_ok = false;
-        self.jac_fresh = false;
+    /// Forget the LU factors (for [`Integrator::reset`]).
+    fn drop_factors(&mut self) {
         self.lu.invalidate();
         self.lu_h = 0.0;
-        self.h_next = None;
-        self.h_acc = 0.0;
-        self.err_acc = 0.0;
-        self.faccon = 1.0;
-    }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
-
-    fn clear_stats(&mut self) {
-        self.stats = Stats::default();
-    }
-
-    fn next_step(&self) -> Option<f64> {
-        self.h_next
-    }
-
-    fn memory(&self) -> StepMemory {
-        StepMemory {
-            h_next: self.h_next,
-            h_prev: self.h_acc,
-            err_prev: self.err_acc,
-        }
-    }
-
-    fn restore(&mut self, memory: StepMemory) {
-        self.reset();
-        self.h_next = memory.h_next.filter(|h| h.is_finite() && *h > 0.0);
-        if memory.h_prev > 0.0 && memory.err_prev > 0.0 {
-            self.h_acc = memory.h_prev;
-            self.err_acc = memory.err_prev;
-        }
     }
 }
+
+implicit_integrator!(Esdirk);
 
 #[cfg(test)]
 mod tests {

@@ -37,6 +37,7 @@ mod dop853;
 mod dopri5;
 mod error;
 mod esdirk;
+mod implicit;
 mod jacobian;
 pub mod lu;
 mod options;

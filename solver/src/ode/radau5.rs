@@ -60,12 +60,11 @@
 //! halves the step; five consecutive such failures give [`OdeError::SingularMatrix`]. Ten
 //! consecutive Newton failures give [`OdeError::NewtonFailure`].
 
+use super::implicit::{implicit_integrator, newton_too_slow, Core, NIT, SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
-use super::{
-    error_norm, finite_difference_jacobian, initial_step, span_is_negligible, DenseOutput,
-    FdWorkspace, Integrator, OdeError, OdeSystem, Options, Stats, StepMemory, Tolerance,
-};
-use faer::{c64, MatMut};
+use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
+use super::{Stats, StepDense, StepMemory, Tolerance};
+use faer::c64;
 
 // Nodes and derived constants (RADAU5).
 const SQ6: f64 = 2.449_489_742_783_178;
@@ -124,97 +123,10 @@ fn eigen_constants() -> (f64, f64, f64) {
     (1.0 / u1, alph / cno, beta / cno)
 }
 
-/// Newton iterations per step.
-const NIT: usize = 7;
-/// Newton iterations per step in fixed-step mode.
-const NIT_FIXED: usize = 50;
-/// Recompute the Jacobian after a step whose Newton contraction exceeded this.
-const THET: f64 = 0.001;
-/// Keep `h` (and the LU) when the proposal is within `[QUOT1, QUOT2]` times it.
-const QUOT1: f64 = 1.0;
-const QUOT2: f64 = 1.2;
-const SAFE: f64 = 0.9;
-/// Step-size ratio bounds: `h_new/h ∈ [1/FACL, 1/FACR] = [0.2, 8]`.
-const FACL: f64 = 5.0;
-const FACR: f64 = 0.125;
-/// A step that ends within `STRETCH · h` of `t_end` is stretched to end exactly there
-/// (no sliver of a last step).
-const STRETCH: f64 = 1.1;
-/// Consecutive singular factorizations before [`OdeError::SingularMatrix`].
-pub(super) const MAX_SINGULAR: usize = 5;
-/// Consecutive Newton failures before [`OdeError::NewtonFailure`].
-pub(super) const MAX_NEWTON_FAILURES: usize = 10;
-
-/// Validate the arguments of one `integrate` call (shared by the implicit methods).
-pub(super) fn check_call<S: OdeSystem + ?Sized>(
-    n: usize,
-    sys: &S,
-    t: f64,
-    y: &[f64],
-    t_end: f64,
-) -> Result<(), OdeError> {
-    if sys.dim() != n {
-        return Err(OdeError::DimensionMismatch {
-            what: "system dimension",
-            expected: n,
-            got: sys.dim(),
-        });
-    }
-    if y.len() != n {
-        return Err(OdeError::DimensionMismatch {
-            what: "state",
-            expected: n,
-            got: y.len(),
-        });
-    }
-    if !t.is_finite() || !t_end.is_finite() || t_end < t {
-        return Err(OdeError::InvalidTimeSpan { t, t_end });
-    }
-    if let Some(index) = y.iter().position(|v| !v.is_finite()) {
-        return Err(OdeError::NonFiniteState { t, h: 0.0, index });
-    }
-    Ok(())
-}
-
-/// Jacobian at `(t, y)` into the column-major `jac`: analytic if the system has one, else
-/// forward differences with `f0 = f(t, y)`. Updates `jac_evals` and `rhs_evals`.
-pub(super) fn eval_jacobian<S: OdeSystem + ?Sized>(
-    sys: &S,
-    t: f64,
-    y: &[f64],
-    f0: &[f64],
-    opts: &Options,
-    ws: &mut FdWorkspace,
-    jac: &mut [f64],
-    stats: &mut Stats,
-) {
-    let n = y.len();
-    stats.jac_evals += 1;
-    if !sys.jacobian(t, y, MatMut::from_column_major_slice_mut(jac, n, n)) {
-        stats.rhs_evals += finite_difference_jacobian(
-            sys,
-            t,
-            y,
-            f0,
-            opts.rtol,
-            &opts.atol,
-            ws,
-            MatMut::from_column_major_slice_mut(jac, n, n),
-        );
-    }
-}
-
-/// First non-finite component of `v`.
-#[inline]
-pub(super) fn first_non_finite(v: &[f64]) -> Option<usize> {
-    v.iter().position(|x| !x.is_finite())
-}
-
 /// Radau IIA order 5 with simplified Newton, Jacobian/LU reuse and predictive step control.
 #[derive(Debug, Clone)]
 pub struct Radau5 {
-    n: usize,
-    opts: Options,
+    core: Core,
     /// Transformed tolerances (see the module doc).
     rtol_t: f64,
     atol_t: Tolerance,
@@ -223,16 +135,10 @@ pub struct Radau5 {
     alph_c: f64,
     beta_c: f64,
 
-    jac: Vec<f64>,
-    /// A Jacobian is stored.
-    jac_ok: bool,
-    /// The stored Jacobian was evaluated at the current step's starting point.
-    jac_fresh: bool,
     e1: DenseLu<f64>,
     e2: DenseLu<c64>,
     /// Step size of the stored factors (valid if both are factored).
     lu_h: f64,
-    fd: FdWorkspace,
 
     f0: Vec<f64>,
     z1: Vec<f64>,
@@ -251,36 +157,21 @@ pub struct Radau5 {
     cont_ok: bool,
     t_cont: f64,
     h_cont: f64,
-    fixed_step: Option<f64>,
-
-    // Controller memory.
-    h_next: Option<f64>,
-    h_acc: f64,
-    err_acc: f64,
-    faccon: f64,
+    /// Contraction of the last Newton iteration.
     theta: f64,
-    stats: Stats,
 }
 
-/// Dense output of one Radau5 step (the collocation polynomial).
-struct Radau5Dense<'a> {
+/// Dense output of one Radau5 step: the collocation polynomial `cont` (see [`Radau5`]'s
+/// `cont` field) of dimension `n`.
+struct Poly<'a> {
     cont: &'a [f64],
     n: usize,
-    t_old: f64,
-    t_new: f64,
-    h: f64,
 }
 
-impl DenseOutput for Radau5Dense<'_> {
-    fn t_old(&self) -> f64 {
-        self.t_old
-    }
-    fn t_new(&self) -> f64 {
-        self.t_new
-    }
-    fn eval(&self, t: f64, out: &mut [f64]) {
+impl Interpolant for Poly<'_> {
+    fn interpolate(&self, _t_old: f64, t_new: f64, h: f64, t: f64, out: &mut [f64]) {
         let n = self.n;
-        let s = (t - self.t_new) / self.h;
+        let s = (t - t_new) / h;
         let c = self.cont;
         for i in 0..n {
             out[i] =
@@ -305,7 +196,8 @@ enum Newton {
 impl Radau5 {
     /// A Radau5 integrator for systems of dimension `dim`.
     pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
-        options.validate(dim)?;
+        let core = Core::new(dim, options)?;
+        let options = &core.opts;
         let (rtol_t, atol_t) = if options.rtol > 0.0 {
             let r = 0.1 * options.rtol.powf(2.0 / 3.0);
             let q = r / options.rtol;
@@ -325,21 +217,16 @@ impl Radau5 {
         let (fac1_c, alph_c, beta_c) = eigen_constants();
         let n = dim;
         Ok(Radau5 {
-            n,
-            opts: options,
+            core,
             rtol_t,
             atol_t,
             fnewt,
             fac1_c,
             alph_c,
             beta_c,
-            jac: vec![0.0; n * n],
-            jac_ok: false,
-            jac_fresh: false,
             e1: DenseLu::new(n),
             e2: DenseLu::new(n),
             lu_h: 0.0,
-            fd: FdWorkspace::new(n),
             f0: vec![0.0; n],
             z1: vec![0.0; n],
             z2: vec![0.0; n],
@@ -355,49 +242,24 @@ impl Radau5 {
             cont_ok: false,
             t_cont: 0.0,
             h_cont: 0.0,
-            fixed_step: None,
-            h_next: None,
-            h_acc: 0.0,
-            err_acc: 0.0,
-            faccon: 1.0,
             theta: THET,
-            stats: Stats::default(),
         })
     }
 
     /// The options in use.
     pub fn options(&self) -> &Options {
-        &self.opts
-    }
-
-    /// Newton iteration limit: generous in fixed-step mode, where the step cannot shrink.
-    fn nit(&self) -> usize {
-        if self.fixed_step.is_some() {
-            NIT_FIXED
-        } else {
-            NIT
-        }
+        &self.core.opts
     }
 
     /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
     /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
     /// failure or singular matrix is an error. `None` returns to adaptive stepping.
     pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
-        if let Some(h) = h {
-            if !h.is_finite() || h <= 0.0 {
-                return Err(OdeError::InvalidOptions {
-                    name: "fixed_step",
-                    value: h,
-                    reason: "must be finite and > 0",
-                });
-            }
-        }
-        self.fixed_step = h;
-        Ok(())
+        self.core.set_fixed_step(h)
     }
 
     fn update_scal(&mut self, y: &[f64]) {
-        for i in 0..self.n {
+        for i in 0..self.core.n {
             self.scal[i] = self.atol_t.get(i) + self.rtol_t * y[i].abs();
         }
     }
@@ -405,10 +267,10 @@ impl Radau5 {
     /// Factor `γ/h I − J` and `(α + iβ)/h I − J`.
     fn factor(&mut self, h: f64) -> Result<(), SingularPivot> {
         self.lu_h = 0.0;
-        self.e1.set_shifted(self.fac1_c / h, &self.jac);
+        self.e1.set_shifted(self.fac1_c / h, &self.core.jac);
         self.e2
-            .set_shifted(c64::new(self.alph_c / h, self.beta_c / h), &self.jac);
-        self.stats.lu_decomps += 1;
+            .set_shifted(c64::new(self.alph_c / h, self.beta_c / h), &self.core.jac);
+        self.core.stats.lu_decomps += 1;
         self.e1.factor()?;
         self.e2.factor()?;
         self.lu_h = h;
@@ -430,7 +292,7 @@ impl Radau5 {
         t3: f64,
         first: bool,
     ) -> Newton {
-        let n = self.n;
+        let n = self.core.n;
         let fac1 = self.fac1_c / h;
         let alphn = self.alph_c / h;
         let betan = self.beta_c / h;
@@ -463,7 +325,7 @@ impl Radau5 {
                 self.w3[i] = TI31 * z1 + TI32 * z2 + TI33 * z3;
             }
         }
-        self.faccon = self.faccon.max(f64::EPSILON).powf(0.8);
+        self.core.faccon = self.core.faccon.max(f64::EPSILON).powf(0.8);
         self.theta = THET;
         let t1 = (t + C1 * h).min(t3);
         let t2 = (t + C2 * h).min(t3);
@@ -471,7 +333,7 @@ impl Radau5 {
         let mut thqold = 0.0;
         let mut newt = 0;
         loop {
-            let nit = self.nit();
+            let nit = self.core.nit();
             if newt >= nit {
                 return Newton::Failed;
             }
@@ -487,7 +349,7 @@ impl Radau5 {
                 }
                 sys.rhs(tk, &self.tmp, z);
             }
-            self.stats.rhs_evals += 3;
+            self.core.stats.rhs_evals += 3;
             // Right-hand sides of the transformed systems.
             for i in 0..n {
                 let (a1, a2, a3) = (self.z1[i], self.z2[i], self.z3[i]);
@@ -501,7 +363,7 @@ impl Radau5 {
             self.e1.solve_in_place(&mut self.z1);
             self.e2.solve_in_place(&mut self.cplx);
             newt += 1;
-            self.stats.newton_iters += 1;
+            self.core.stats.newton_iters += 1;
             let mut sum = 0.0;
             for i in 0..n {
                 let s = self.scal[i];
@@ -523,12 +385,11 @@ impl Radau5 {
                 };
                 thqold = thq;
                 if self.theta < 0.99 {
-                    self.faccon = self.theta / (1.0 - self.theta);
-                    let dyth =
-                        self.faccon * dyno * self.theta.powi((nit - 1 - newt) as i32) / self.fnewt;
-                    if dyth >= 1.0 {
-                        let qnewt = dyth.clamp(1e-4, 20.0);
-                        let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + (nit - 1 - newt) as f64));
+                    self.core.faccon = self.theta / (1.0 - self.theta);
+                    let (faccon, theta) = (self.core.faccon, self.theta);
+                    if let Some(factor) =
+                        newton_too_slow(faccon, dyno, theta, nit, newt, self.fnewt)
+                    {
                         return Newton::Slow { factor };
                     }
                 } else {
@@ -545,7 +406,7 @@ impl Radau5 {
                 self.z2[i] = T21 * f1 + T22 * f2 + T23 * f3;
                 self.z3[i] = T31 * f1 + f2;
             }
-            if self.faccon * dyno <= self.fnewt {
+            if self.core.faccon * dyno <= self.fnewt {
                 return Newton::Converged { iters: newt };
             }
         }
@@ -560,7 +421,7 @@ impl Radau5 {
         h: f64,
         refilter: bool,
     ) -> f64 {
-        let n = self.n;
+        let n = self.core.n;
         let (hee1, hee2, hee3) = (DD1 / h, DD2 / h, DD3 / h);
         // tmp = e·Z/h (kept in w2 for the refinement), tmp = f0 + e·Z/h.
         for i in 0..n {
@@ -576,7 +437,7 @@ impl Radau5 {
                 self.w3[i] = y[i] + self.tmp[i];
             }
             sys.rhs(t, &self.w3, &mut self.w1);
-            self.stats.rhs_evals += 1;
+            self.core.stats.rhs_evals += 1;
             for i in 0..n {
                 self.tmp[i] = self.w1[i] + self.w2[i];
             }
@@ -591,8 +452,9 @@ impl Radau5 {
     }
 }
 
-impl Integrator for Radau5 {
-    fn integrate_observed<S: OdeSystem + ?Sized>(
+impl Radau5 {
+    /// The step loop of [`Integrator::integrate_observed`].
+    fn run<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
         t: &mut f64,
@@ -600,163 +462,66 @@ impl Integrator for Radau5 {
         t_end: f64,
         observer: &mut dyn FnMut(&dyn DenseOutput),
     ) -> Result<(), OdeError> {
-        let n = self.n;
-        check_call(n, sys, *t, y, t_end)?;
-        if span_is_negligible(*t, t_end) {
-            *t = t_end;
+        let n = self.core.n;
+        if !self.core.start(sys, t, y, t_end)? {
             return Ok(());
         }
         // Extrapolation from the previous polynomial only if we continue where we stopped.
         if self.cont_ok && (self.t_cont != *t || self.cont[..n] != *y) {
             self.cont_ok = false;
         }
-        sys.rhs(*t, y, &mut self.f0);
-        self.stats.rhs_evals += 1;
-        if let Some(index) = first_non_finite(&self.f0) {
-            return Err(OdeError::NonFiniteState {
-                t: *t,
-                h: 0.0,
-                index,
-            });
-        }
+        self.core.eval_f0(sys, *t, y, &mut self.f0, 0.0)?;
         self.update_scal(y);
         let span = t_end - *t;
-        let mut h = match self.fixed_step.or(self.h_next).or(self.opts.h_init) {
-            Some(h) => h,
-            None => {
-                let h0 = initial_step(
-                    sys,
-                    *t,
-                    y,
-                    &self.f0,
-                    3,
-                    span,
-                    &self.opts,
-                    &mut self.tmp,
-                    &mut self.tmp2,
-                );
-                self.stats.rhs_evals += 1;
-                h0
-            }
-        };
-        h = h.min(self.opts.h_max);
-        // `h` is the controller's proposal; `h_step` the step actually attempted.
+        let h = (self.core).first_step(sys, *t, y, &self.f0, span, &mut self.tmp, &mut self.tmp2);
+        // `a.h` is the controller's proposal; `h_step` the step actually attempted.
+        let mut a = self.core.attempts(h);
         let mut first = !self.cont_ok;
-        let mut reject = false;
-        let mut n_singular = 0;
-        let mut n_newton_fail = 0;
-        let mut attempts = 0usize;
-        // J must be (re)computed before the next factorization.
-        let mut need_jac = !self.jac_ok;
-        let mut h_step;
         loop {
-            if attempts >= self.opts.max_steps {
-                self.h_next = Some(h);
-                return Err(OdeError::TooManySteps {
-                    t: *t,
-                    h,
-                    max_steps: self.opts.max_steps,
-                });
-            }
-            attempts += 1;
-            let rem = t_end - *t;
-            let last = h * STRETCH >= rem;
-            h_step = if last { rem } else { h };
-            if 0.1 * h_step.abs() <= t.abs() * f64::EPSILON || h_step <= 0.0 {
-                self.h_next = Some(h);
-                return Err(OdeError::StepSizeTooSmall {
-                    t: *t,
-                    h: h_step,
-                    h_min: 10.0 * t.abs() * f64::EPSILON,
-                });
-            }
-            if need_jac {
-                eval_jacobian(
-                    sys,
-                    *t,
-                    y,
-                    &self.f0,
-                    &self.opts,
-                    &mut self.fd,
-                    &mut self.jac,
-                    &mut self.stats,
-                );
-                self.jac_ok = true;
-                self.jac_fresh = true;
+            let (h_step, last) = self.core.plan(&mut a, *t, t_end)?;
+            if a.need_jac {
+                self.core.eval_jacobian(sys, *t, y, &self.f0);
                 self.lu_h = 0.0;
             }
             if !self.lu_valid_for(h_step) {
                 if let Err(e) = self.factor(h_step) {
-                    n_singular += 1;
-                    self.stats.rejected += 1;
-                    if n_singular >= MAX_SINGULAR || self.fixed_step.is_some() {
-                        self.h_next = Some(h);
-                        return Err(OdeError::SingularMatrix {
-                            t: *t,
-                            h: h_step,
-                            pivot: e.index,
-                            dim: e.dim,
-                        });
-                    }
-                    h = 0.5 * h_step;
-                    reject = true;
-                    need_jac = !self.jac_fresh;
+                    self.core.singular(&mut a, e, *t, h_step)?;
                     continue;
                 }
             }
+            let fixed = self.core.fixed_step.is_some();
             let t3 = if last { t_end } else { *t + h_step };
             let iters = match self.newton(sys, *t, y, h_step, t3, first) {
                 Newton::Converged { iters } => iters,
-                Newton::Slow { .. } | Newton::Failed
-                    if self.fixed_step.is_some() && !self.jac_fresh =>
-                {
-                    self.stats.rejected += 1;
-                    need_jac = true;
+                Newton::Slow { .. } | Newton::Failed if fixed && !self.core.jac_fresh => {
+                    self.core.stats.rejected += 1;
+                    a.need_jac = true;
                     continue;
                 }
-                Newton::Slow { factor } if self.fixed_step.is_none() => {
-                    self.stats.rejected += 1;
-                    h = factor * h_step;
-                    reject = true;
-                    need_jac = !self.jac_fresh;
+                Newton::Slow { factor } if !fixed => {
+                    self.core.stats.rejected += 1;
+                    a.h = factor * h_step;
+                    a.reject = true;
+                    a.need_jac = !self.core.jac_fresh;
                     continue;
                 }
                 Newton::Slow { .. } | Newton::Failed => {
-                    n_newton_fail += 1;
-                    self.stats.rejected += 1;
-                    if n_newton_fail >= MAX_NEWTON_FAILURES || self.fixed_step.is_some() {
-                        self.h_next = Some(h);
-                        return Err(OdeError::NewtonFailure {
-                            t: *t,
-                            h: h_step,
-                            failures: n_newton_fail,
-                        });
-                    }
-                    h = 0.5 * h_step;
-                    reject = true;
-                    need_jac = !self.jac_fresh;
+                    self.core.newton_failed(&mut a, *t, h_step, fixed)?;
+                    a.h = 0.5 * h_step;
+                    a.reject = true;
+                    a.need_jac = !self.core.jac_fresh;
                     continue;
                 }
             };
-            let err = if self.fixed_step.is_some() {
+            let err = if fixed {
                 0.0
             } else {
-                self.error_estimate(sys, *t, y, h_step, first || reject)
+                self.error_estimate(sys, *t, y, h_step, first || a.reject)
             };
             let fac = SAFE.min(SAFE * (1 + 2 * NIT) as f64 / (iters + 2 * NIT) as f64);
-            let mut quot = (err.powf(0.25) / fac).clamp(FACR, FACL);
-            let mut h_new = h_step / quot;
+            let quot = Core::quot(err, fac);
             if err < 1.0 {
-                // Accepted.
-                if self.h_acc > 0.0 && err > 0.0 {
-                    let facgus = ((self.h_acc / h_step) * (err * err / self.err_acc).powf(0.25)
-                        / SAFE)
-                        .clamp(FACR, FACL);
-                    quot = quot.max(facgus);
-                    h_new = h_step / quot;
-                }
-                self.h_acc = h_step;
-                self.err_acc = err.max(1e-2);
+                let h_new = self.core.accepted(err, h_step, quot);
                 let t_old = *t;
                 for i in 0..n {
                     let z1 = self.z1[i];
@@ -773,109 +538,58 @@ impl Integrator for Radau5 {
                     self.cont[3 * n + i] = d2 - acont3;
                 }
                 *t = if last { t_end } else { *t + h_step };
-                self.stats.steps += 1;
+                self.core.stats.steps += 1;
                 self.cont_ok = true;
                 self.t_cont = *t;
                 self.h_cont = h_step;
                 first = false;
-                n_singular = 0;
-                n_newton_fail = 0;
-                self.jac_fresh = false;
+                a.singular = 0;
+                a.newton_failures = 0;
+                self.core.jac_fresh = false;
                 self.update_scal(y);
-                observer(&Radau5Dense {
+                let poly = Poly {
                     cont: &self.cont,
                     n,
+                };
+                observer(&StepDense {
                     t_old,
                     t_new: *t,
                     h: h_step,
+                    poly,
                 });
-                h_new = h_new.min(self.opts.h_max);
-                if reject {
-                    h_new = h_new.min(h_step);
-                }
-                reject = false;
+                let h_new = self.core.cap(&mut a, h_new, h_step);
                 let keep = self.theta <= THET;
                 if last {
-                    // Keep the plan made before shortening to t_end when it was larger.
-                    self.h_next = Some(if h_step < h { h_new.max(h) } else { h_new });
-                    if !keep {
-                        // The Jacobian is too old for the next step.
-                        self.jac_ok = false;
-                    }
+                    self.core.finish(&a, h_new, h_step, keep);
                     return Ok(());
                 }
-                sys.rhs(*t, y, &mut self.f0);
-                self.stats.rhs_evals += 1;
-                if let Some(index) = first_non_finite(&self.f0) {
-                    self.h_next = Some(h_new);
-                    return Err(OdeError::NonFiniteState {
-                        t: *t,
-                        h: h_step,
-                        index,
-                    });
+                if let Err(e) = self.core.eval_f0(sys, *t, y, &mut self.f0, h_step) {
+                    self.core.h_next = Some(h_new);
+                    return Err(e);
                 }
-                let qt = h_new / h_step;
-                h = if let Some(hf) = self.fixed_step {
-                    hf
-                } else if keep && (QUOT1..=QUOT2).contains(&qt) {
-                    h_step
-                } else {
-                    h_new
-                };
-                need_jac = !keep;
+                a.h = self.core.next(h_new, h_step, keep);
+                a.need_jac = !keep;
             } else {
                 // Rejected by the error test.
-                self.stats.rejected += 1;
-                reject = true;
-                h = if first { 0.1 * h_step } else { h_new };
-                need_jac = !self.jac_fresh;
+                self.core.stats.rejected += 1;
+                a.reject = true;
+                a.h = if first { 0.1 * h_step } else { h_step / quot };
+                a.need_jac = !self.core.jac_fresh;
             }
         }
     }
 
-    fn reset(&mut self) {
-        self.jac_ok = false;
-        self.jac_fresh = false;
+    /// Forget both LU factors and the collocation polynomial (for [`Integrator::reset`]).
+    fn drop_factors(&mut self) {
         self.e1.invalidate();
         self.e2.invalidate();
         self.lu_h = 0.0;
         self.cont_ok = false;
-        self.h_next = None;
-        self.h_acc = 0.0;
-        self.err_acc = 0.0;
-        self.faccon = 1.0;
         self.theta = THET;
     }
-
-    fn stats(&self) -> &Stats {
-        &self.stats
-    }
-
-    fn clear_stats(&mut self) {
-        self.stats = Stats::default();
-    }
-
-    fn next_step(&self) -> Option<f64> {
-        self.h_next
-    }
-
-    fn memory(&self) -> StepMemory {
-        StepMemory {
-            h_next: self.h_next,
-            h_prev: self.h_acc,
-            err_prev: self.err_acc,
-        }
-    }
-
-    fn restore(&mut self, memory: StepMemory) {
-        self.reset();
-        self.h_next = memory.h_next.filter(|h| h.is_finite() && *h > 0.0);
-        if memory.h_prev > 0.0 && memory.err_prev > 0.0 {
-            self.h_acc = memory.h_prev;
-            self.err_acc = memory.err_prev;
-        }
-    }
 }
+
+implicit_integrator!(Radau5);
 
 #[cfg(test)]
 mod tests {
