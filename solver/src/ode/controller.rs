@@ -281,13 +281,7 @@ pub(crate) trait ExplicitRk {
     /// The dense output of the last accepted attempt `[t_old, t_new]` of size `h`.
     #[inline]
     fn dense(&self, t_old: f64, t_new: f64, h: f64) -> StepDense<Self::Poly<'_>> {
-        let poly = self.poly();
-        StepDense {
-            t_old,
-            t_new,
-            h,
-            poly,
-        }
+        StepDense::new(t_old, t_new, h, self.poly())
     }
 }
 

@@ -432,10 +432,7 @@ impl Esdirk {
                 }
                 f0_exact = false;
                 *t = if last { t_end } else { *t + h_step };
-                self.core.stats.steps += 1;
-                a.singular = 0;
-                a.newton_failures = 0;
-                self.core.jac_fresh = false;
+                self.core.advanced(&mut a);
                 if let Some(index) = first_non_finite(y) {
                     self.core.h_next = Some(h_new);
                     return Err(OdeError::NonFiniteState {
@@ -445,20 +442,14 @@ impl Esdirk {
                     });
                 }
                 let poly = Poly { d: &self.dense, n };
-                observer(&StepDense {
-                    t_old,
-                    t_new: *t,
-                    h: h_step,
-                    poly,
-                });
-                let h_new = self.core.cap(&mut a, h_new, h_step);
-                let keep = theta_max <= THET;
-                a.need_jac = !keep;
-                if last {
-                    self.core.finish(&a, h_new, h_step, keep);
+                observer(&StepDense::new(t_old, *t, h_step, poly));
+                if self
+                    .core
+                    .after_accept(&mut a, h_new, h_step, theta_max, last)
+                    .is_none()
+                {
                     return Ok(());
                 }
-                a.h = self.core.next(h_new, h_step, keep);
             } else {
                 self.core.stats.rejected += 1;
                 a.reject = true;

@@ -396,31 +396,52 @@ impl Core {
         h_new
     }
 
-    /// The proposal after an accepted step is capped by `h_max` and, right after a
-    /// rejection, by the step itself; the loop continues with no rejection pending.
-    pub(super) fn cap(&self, a: &mut Attempts, h_new: f64, h_step: f64) -> f64 {
+    /// Bookkeeping of an accepted step: the counters of consecutive failures restart and the
+    /// Jacobian is no longer that of the step's start.
+    pub(super) fn advanced(&mut self, a: &mut Attempts) {
+        self.stats.steps += 1;
+        a.singular = 0;
+        a.newton_failures = 0;
+        self.jac_fresh = false;
+    }
+
+    /// After an accepted step with proposal `h_new` and worst Newton contraction `theta`:
+    /// the proposal is capped by `h_max` and, right after a rejection, by the step itself;
+    /// the Jacobian is kept when `theta ≤` [`THET`]. On the `last` step of the call the
+    /// proposal is kept for the next call (the plan made before shortening to `t_end` when it
+    /// was larger) and `None` is returned; otherwise the loop continues with the next step
+    /// (see [`next`](Self::next)) and the capped proposal is returned.
+    pub(super) fn after_accept(
+        &mut self,
+        a: &mut Attempts,
+        h_new: f64,
+        h_step: f64,
+        theta: f64,
+        last: bool,
+    ) -> Option<f64> {
         let mut h_new = h_new.min(self.opts.h_max);
         if a.reject {
             h_new = h_new.min(h_step);
         }
         a.reject = false;
-        h_new
-    }
-
-    /// The call ends after an accepted last step: keep the plan made before shortening to
-    /// `t_end` when it was larger, and drop a Jacobian that is too old (`!keep`).
-    pub(super) fn finish(&mut self, a: &Attempts, h_new: f64, h_step: f64, keep: bool) {
-        let h = a.h;
-        self.h_next = Some(if h_step < h { h_new.max(h) } else { h_new });
-        if !keep {
-            self.jac_ok = false;
+        let keep = theta <= THET;
+        a.need_jac = !keep;
+        if last {
+            self.h_next = Some(if h_step < a.h { h_new.max(a.h) } else { h_new });
+            if !keep {
+                // The Jacobian is too old for the next step.
+                self.jac_ok = false;
+            }
+            return None;
         }
+        a.h = self.next(h_new, h_step, keep);
+        Some(h_new)
     }
 
     /// The step after an accepted one: the fixed step, or `h_step` itself when the Jacobian
     /// is kept and the proposal is within `[1, 1.2] h_step` (the LU stays valid), else the
     /// proposal.
-    pub(super) fn next(&self, h_new: f64, h_step: f64, keep: bool) -> f64 {
+    fn next(&self, h_new: f64, h_step: f64, keep: bool) -> f64 {
         let qt = h_new / h_step;
         if let Some(hf) = self.fixed_step {
             hf

@@ -100,6 +100,18 @@ pub(crate) struct StepDense<P> {
     pub poly: P,
 }
 
+impl<P> StepDense<P> {
+    #[inline]
+    pub(crate) fn new(t_old: f64, t_new: f64, h: f64, poly: P) -> Self {
+        StepDense {
+            t_old,
+            t_new,
+            h,
+            poly,
+        }
+    }
+}
+
 impl<P: Interpolant> DenseOutput for StepDense<P> {
     fn t_old(&self) -> f64 {
         self.t_old

@@ -538,37 +538,27 @@ impl Radau5 {
                     self.cont[3 * n + i] = d2 - acont3;
                 }
                 *t = if last { t_end } else { *t + h_step };
-                self.core.stats.steps += 1;
+                self.core.advanced(&mut a);
                 self.cont_ok = true;
                 self.t_cont = *t;
                 self.h_cont = h_step;
                 first = false;
-                a.singular = 0;
-                a.newton_failures = 0;
-                self.core.jac_fresh = false;
                 self.update_scal(y);
                 let poly = Poly {
                     cont: &self.cont,
                     n,
                 };
-                observer(&StepDense {
-                    t_old,
-                    t_new: *t,
-                    h: h_step,
-                    poly,
-                });
-                let h_new = self.core.cap(&mut a, h_new, h_step);
-                let keep = self.theta <= THET;
-                if last {
-                    self.core.finish(&a, h_new, h_step, keep);
+                observer(&StepDense::new(t_old, *t, h_step, poly));
+                let Some(h_new) = self
+                    .core
+                    .after_accept(&mut a, h_new, h_step, self.theta, last)
+                else {
                     return Ok(());
-                }
+                };
                 if let Err(e) = self.core.eval_f0(sys, *t, y, &mut self.f0, h_step) {
                     self.core.h_next = Some(h_new);
                     return Err(e);
                 }
-                a.h = self.core.next(h_new, h_step, keep);
-                a.need_jac = !keep;
             } else {
                 // Rejected by the error test.
                 self.core.stats.rejected += 1;
