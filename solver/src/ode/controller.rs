@@ -672,21 +672,7 @@ macro_rules! explicit_integrator {
                 self.core.reset();
             }
 
-            fn stats(&self) -> &Stats {
-                &self.core.stats
-            }
-
-            fn clear_stats(&mut self) {
-                self.core.stats = Stats::default();
-            }
-
-            fn next_step(&self) -> Option<f64> {
-                self.core.h_next
-            }
-
-            fn memory(&self) -> StepMemory {
-                self.core.memory()
-            }
+            $crate::ode::integrator_accessors!();
 
             fn restore(&mut self, memory: StepMemory) {
                 self.core.restore(memory);

@@ -47,7 +47,7 @@
 //! (interpolation error `O(h⁴)`), continuous with continuous derivative across steps.
 
 use super::controller::first_non_finite;
-use super::implicit::{implicit_integrator, newton_too_slow, Core, SAFE, THET};
+use super::implicit::{contraction, implicit_integrator, Core, Newton, SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
 use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
 use super::{Stats, StepDense, StepMemory};
@@ -155,12 +155,6 @@ impl Interpolant for Poly<'_> {
     }
 }
 
-enum StageSolve {
-    Converged,
-    Slow { factor: f64 },
-    Failed,
-}
-
 impl Esdirk {
     /// An ESDIRK integrator for systems of dimension `dim`.
     pub fn new(dim: usize, options: Options) -> Result<Self, OdeError> {
@@ -242,7 +236,7 @@ impl Esdirk {
         y: &[f64],
         h: f64,
         theta_max: &mut f64,
-    ) -> StageSolve {
+    ) -> Newton {
         let n = self.core.n;
         let hg = h * GAMMA;
         // Explicit part r = y + h Σ_{j<i} a_ij k_j; predictor: the previous stage value
@@ -264,7 +258,7 @@ impl Esdirk {
         loop {
             let nit = self.core.nit();
             if newt >= nit {
-                return StageSolve::Failed;
+                return Newton::Failed;
             }
             sys.rhs(ti, &self.ystage, &mut self.ftmp);
             self.core.stats.rhs_evals += 1;
@@ -281,23 +275,14 @@ impl Esdirk {
             }
             let dyno = (sum / n.max(1) as f64).sqrt();
             if !dyno.is_finite() {
-                return StageSolve::Failed;
+                return Newton::Failed;
             }
             if newt > 1 {
                 let theta = dyno / dynold;
                 *theta_max = theta_max.max(theta);
-                if theta < 0.99 {
-                    self.core.faccon = theta / (1.0 - theta);
-                    let faccon = self.core.faccon;
-                    if newt < nit {
-                        if let Some(factor) =
-                            newton_too_slow(faccon, dyno, theta, nit, newt, self.fnewt)
-                        {
-                            return StageSolve::Slow { factor };
-                        }
-                    }
-                } else {
-                    return StageSolve::Failed;
+                let (faccon, it) = (&mut self.core.faccon, (newt, nit));
+                if let Some(stop) = contraction(faccon, theta, dyno, it, self.fnewt, newt < nit) {
+                    return stop;
                 }
             }
             dynold = dyno.max(f64::EPSILON);
@@ -312,7 +297,7 @@ impl Esdirk {
         for m in 0..n {
             self.k[i * n + m] = (self.ystage[m] - self.rhs[m]) * inv;
         }
-        StageSolve::Converged
+        Newton::Converged { iters: newt }
     }
 }
 
@@ -360,7 +345,7 @@ impl Esdirk {
             // Stages.
             self.k[..n].copy_from_slice(&self.f0);
             let mut theta_max: f64 = 0.0;
-            let mut outcome = StageSolve::Converged;
+            let mut outcome = Newton::Converged { iters: 0 };
             for i in 1..S {
                 let ti = if i == S - 1 && last {
                     t_end
@@ -368,14 +353,14 @@ impl Esdirk {
                     (*t + C[i] * h_step).min(t_end)
                 };
                 outcome = self.solve_stage(sys, i, ti, y, h_step, &mut theta_max);
-                if !matches!(outcome, StageSolve::Converged) {
+                if !matches!(outcome, Newton::Converged { .. }) {
                     break;
                 }
             }
             let fixed = self.core.fixed_step.is_some();
             match outcome {
-                StageSolve::Converged => {}
-                StageSolve::Slow { factor } if !fixed => {
+                Newton::Converged { .. } => {}
+                Newton::Slow { factor } if !fixed => {
                     self.core.stats.rejected += 1;
                     a.reject = true;
                     if self.core.jac_fresh {

@@ -453,25 +453,46 @@ impl Core {
     }
 }
 
-/// The factor `0.8 q^{−1/(4 + k_max − k − 1)}` for a retry when the Newton iteration with
-/// contraction `θ < 0.99` and `faccon = θ/(1 − θ)` is predicted not to reach `fnewt` within
-/// the remaining iterations (see the module docs); `None` while it still can.
+/// Outcome of the simplified Newton iteration of one step attempt (Radau5) or stage
+/// (ESDIRK).
+pub(super) enum Newton {
+    Converged {
+        iters: usize,
+    },
+    /// Converging too slowly: retry with `h · factor`.
+    Slow {
+        factor: f64,
+    },
+    /// Diverged, hit the iteration limit, or produced non-finite values.
+    Failed,
+}
+
+/// The verdict on iteration `newt` of at most `nit` with correction norm `dyno` and observed
+/// contraction `theta` (see the module docs): `Failed` for `θ ≥ 0.99`; else
+/// `faccon = θ/(1 − θ)` is updated and, when `predict`, `Slow` is returned if the iteration
+/// cannot reach `fnewt` within the remaining iterations. `None`: iterate on.
 #[inline]
-pub(super) fn newton_too_slow(
-    faccon: f64,
-    dyno: f64,
+pub(super) fn contraction(
+    faccon: &mut f64,
     theta: f64,
-    nit: usize,
-    newt: usize,
+    dyno: f64,
+    (newt, nit): (usize, usize),
     fnewt: f64,
-) -> Option<f64> {
-    let dyth = faccon * dyno * theta.powi((nit - 1 - newt) as i32) / fnewt;
-    if dyth >= 1.0 {
-        let qnewt = dyth.clamp(1e-4, 20.0);
-        Some(0.8 * qnewt.powf(-1.0 / (4.0 + (nit - 1 - newt) as f64)))
-    } else {
-        None
+    predict: bool,
+) -> Option<Newton> {
+    if theta >= 0.99 {
+        return Some(Newton::Failed);
     }
+    *faccon = theta / (1.0 - theta);
+    if predict {
+        let dyth = *faccon * dyno * theta.powi((nit - 1 - newt) as i32) / fnewt;
+        if dyth >= 1.0 {
+            let qnewt = dyth.clamp(1e-4, 20.0);
+            let factor = 0.8 * qnewt.powf(-1.0 / (4.0 + (nit - 1 - newt) as f64));
+            return Some(Newton::Slow { factor });
+        }
+    }
+    None
 }
 
 /// The [`Integrator`](super::Integrator) implementation of an implicit method `$ty` with a
@@ -497,21 +518,7 @@ macro_rules! implicit_integrator {
                 self.drop_factors();
             }
 
-            fn stats(&self) -> &Stats {
-                &self.core.stats
-            }
-
-            fn clear_stats(&mut self) {
-                self.core.stats = Stats::default();
-            }
-
-            fn next_step(&self) -> Option<f64> {
-                self.core.h_next
-            }
-
-            fn memory(&self) -> StepMemory {
-                self.core.memory()
-            }
+            $crate::ode::integrator_accessors!();
 
             fn restore(&mut self, memory: StepMemory) {
                 self.reset();

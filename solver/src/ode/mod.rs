@@ -175,6 +175,30 @@ pub trait Integrator {
     fn restore(&mut self, memory: StepMemory);
 }
 
+/// The [`Integrator`] accessors every method shares, for an `impl Integrator` block of a
+/// type whose field `core` has `stats: Stats`, `h_next: Option<f64>` and
+/// `memory() -> StepMemory`.
+macro_rules! integrator_accessors {
+    () => {
+        fn stats(&self) -> &Stats {
+            &self.core.stats
+        }
+
+        fn clear_stats(&mut self) {
+            self.core.stats = Stats::default();
+        }
+
+        fn next_step(&self) -> Option<f64> {
+            self.core.h_next
+        }
+
+        fn memory(&self) -> StepMemory {
+            self.core.memory()
+        }
+    };
+}
+use integrator_accessors;
+
 /// What an integrator carries from one call to the next besides its factorizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepMemory {

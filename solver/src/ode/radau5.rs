@@ -60,7 +60,7 @@
 //! halves the step; five consecutive such failures give [`OdeError::SingularMatrix`]. Ten
 //! consecutive Newton failures give [`OdeError::NewtonFailure`].
 
-use super::implicit::{implicit_integrator, newton_too_slow, Core, NIT, SAFE, THET};
+use super::implicit::{contraction, implicit_integrator, Core, Newton, NIT, SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
 use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
 use super::{Stats, StepDense, StepMemory, Tolerance};
@@ -178,19 +178,6 @@ impl Interpolant for Poly<'_> {
                 c[i] + s * (c[n + i] + (s - C2M1) * (c[2 * n + i] + (s - C1M1) * c[3 * n + i]));
         }
     }
-}
-
-/// Outcome of the Newton iteration of one step attempt.
-enum Newton {
-    Converged {
-        iters: usize,
-    },
-    /// Converging too slowly: retry with `h · factor`.
-    Slow {
-        factor: f64,
-    },
-    /// Diverged, hit the iteration limit, or produced non-finite values.
-    Failed,
 }
 
 impl Radau5 {
@@ -384,16 +371,10 @@ impl Radau5 {
                     (thq * thqold).sqrt()
                 };
                 thqold = thq;
-                if self.theta < 0.99 {
-                    self.core.faccon = self.theta / (1.0 - self.theta);
-                    let (faccon, theta) = (self.core.faccon, self.theta);
-                    if let Some(factor) =
-                        newton_too_slow(faccon, dyno, theta, nit, newt, self.fnewt)
-                    {
-                        return Newton::Slow { factor };
-                    }
-                } else {
-                    return Newton::Failed;
+                let faccon = &mut self.core.faccon;
+                let it = (newt, nit);
+                if let Some(stop) = contraction(faccon, self.theta, dyno, it, self.fnewt, true) {
+                    return stop;
                 }
             }
             dynold = dyno.max(f64::EPSILON);
