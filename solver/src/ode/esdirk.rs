@@ -47,7 +47,8 @@
 //! (interpolation error `O(h⁴)`), continuous with continuous derivative across steps.
 
 use super::controller::first_non_finite;
-use super::implicit::{contraction, implicit_integrator, Core, Newton, SAFE, THET};
+use super::implicit::{contraction, implicit_integrator, Core, Factors, IterationMatrix, Newton};
+use super::implicit::{SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
 use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
 use super::{Stats, StepDense, StepMemory};
@@ -113,8 +114,8 @@ const FNEWT: f64 = 1e-3;
 pub struct Esdirk {
     core: Core,
     fnewt: f64,
-    lu: DenseLu<f64>,
-    lu_h: f64,
+    /// `I − hγJ`.
+    lu: Factors<Matrix>,
     /// Stage derivatives `k₁..k₆`, each of length `n`.
     k: Vec<f64>,
     /// `f(t, y)` at the step start (valid when `f0_ok`; `k₁`).
@@ -128,6 +129,33 @@ pub struct Esdirk {
     y1: Vec<f64>,
     /// Dense output of the last accepted step: `[y₀, k₁, y₁, k₆]`.
     dense: Vec<f64>,
+}
+
+/// The iteration matrix `I − hγJ` shared by the five implicit stages.
+#[derive(Debug, Clone)]
+struct Matrix(DenseLu<f64>);
+
+impl IterationMatrix for Matrix {
+    fn factor(&mut self, jac: &[f64], h: f64) -> Result<(), SingularPivot> {
+        let n = self.0.dim();
+        let hg = h * GAMMA;
+        let a = self.0.matrix_mut();
+        for j in 0..n {
+            for i in 0..n {
+                a[i + j * n] = -hg * jac[i + j * n];
+            }
+            a[j + j * n] += 1.0;
+        }
+        self.0.factor()
+    }
+
+    fn is_factored(&self) -> bool {
+        self.0.is_factored()
+    }
+
+    fn invalidate(&mut self) {
+        self.0.invalidate();
+    }
 }
 
 /// Dense output of one ESDIRK step: the cubic Hermite interpolant of `d = [y₀, k₁, y₁, k₆]`
@@ -169,8 +197,7 @@ impl Esdirk {
         Ok(Esdirk {
             core,
             fnewt,
-            lu: DenseLu::new(n),
-            lu_h: 0.0,
+            lu: Factors::new(Matrix(DenseLu::new(n))),
             k: vec![0.0; S * n],
             f0: vec![0.0; n],
             ystage: vec![0.0; n],
@@ -208,23 +235,6 @@ impl Esdirk {
     /// failure is an error. `None` returns to adaptive stepping.
     pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
         self.core.set_fixed_step(h)
-    }
-
-    fn factor(&mut self, h: f64) -> Result<(), SingularPivot> {
-        self.lu_h = 0.0;
-        let n = self.core.n;
-        let hg = h * GAMMA;
-        let a = self.lu.matrix_mut();
-        for j in 0..n {
-            for i in 0..n {
-                a[i + j * n] = -hg * self.core.jac[i + j * n];
-            }
-            a[j + j * n] += 1.0;
-        }
-        self.core.stats.lu_decomps += 1;
-        self.lu.factor()?;
-        self.lu_h = h;
-        Ok(())
     }
 
     /// Solve stage `i` (≥ 1); on success `k[i]` holds its derivative. Updates `theta_max`.
@@ -265,7 +275,7 @@ impl Esdirk {
             for m in 0..n {
                 self.delta[m] = self.rhs[m] + hg * self.ftmp[m] - self.ystage[m];
             }
-            self.lu.solve_in_place(&mut self.delta);
+            self.lu.mat.0.solve_in_place(&mut self.delta);
             newt += 1;
             self.core.stats.newton_iters += 1;
             let mut sum = 0.0;
@@ -327,20 +337,13 @@ impl Esdirk {
             for m in 0..n {
                 self.scal[m] = self.core.opts.atol.get(m) + self.core.opts.rtol * y[m].abs();
             }
-            if a.need_jac {
-                if !f0_exact {
-                    sys.rhs(*t, y, &mut self.f0);
-                    self.core.stats.rhs_evals += 1;
-                    f0_exact = true;
-                }
-                self.core.eval_jacobian(sys, *t, y, &self.f0);
-                self.lu_h = 0.0;
+            if a.need_jac && !f0_exact {
+                sys.rhs(*t, y, &mut self.f0);
+                self.core.stats.rhs_evals += 1;
+                f0_exact = true;
             }
-            if self.lu_h != h_step || !self.lu.is_factored() {
-                if let Err(e) = self.factor(h_step) {
-                    self.core.singular(&mut a, e, *t, h_step)?;
-                    continue;
-                }
+            if !(self.core).prepare(&mut a, &mut self.lu, sys, *t, y, &self.f0, h_step)? {
+                continue;
             }
             // Stages.
             self.k[..n].copy_from_slice(&self.f0);
@@ -447,7 +450,6 @@ impl Esdirk {
     /// Forget the LU factors (for [`Integrator::reset`]).
     fn drop_factors(&mut self) {
         self.lu.invalidate();
-        self.lu_h = 0.0;
     }
 }
 

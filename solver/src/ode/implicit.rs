@@ -81,6 +81,37 @@ pub(super) struct Core {
     pub stats: Stats,
 }
 
+/// The iteration matrix (or matrices) of a method, formed from `J` for one step size and
+/// factored.
+pub(super) trait IterationMatrix {
+    /// Form and factor the matrices of step size `h` from the column-major Jacobian `jac`.
+    fn factor(&mut self, jac: &[f64], h: f64) -> Result<(), SingularPivot>;
+    /// All factors are valid.
+    fn is_factored(&self) -> bool;
+    /// Drop the factors.
+    fn invalidate(&mut self);
+}
+
+/// An [`IterationMatrix`] and the step size its factors belong to.
+#[derive(Debug, Clone)]
+pub(super) struct Factors<M> {
+    pub mat: M,
+    /// Step size of the stored factors (0: none).
+    h: f64,
+}
+
+impl<M: IterationMatrix> Factors<M> {
+    pub(super) fn new(mat: M) -> Self {
+        Factors { mat, h: 0.0 }
+    }
+
+    /// Drop the factors.
+    pub(super) fn invalidate(&mut self) {
+        self.mat.invalidate();
+        self.h = 0.0;
+    }
+}
+
 /// What the step loop of one call tracks besides `(t, y)`.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Attempts {
@@ -325,9 +356,39 @@ impl Core {
         self.jac_fresh = true;
     }
 
+    /// Make the Jacobian (when `a.need_jac`, at `(t, y)` with `f0 = f(t, y)`) and the
+    /// factors of `lu` ready for the attempt `h_step`. `Ok(false)`: the factorization was
+    /// singular and the attempt is to be retried (see [`singular`](Self::singular)).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn prepare<S: OdeSystem + ?Sized, M: IterationMatrix>(
+        &mut self,
+        a: &mut Attempts,
+        lu: &mut Factors<M>,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        h_step: f64,
+    ) -> Result<bool, OdeError> {
+        if a.need_jac {
+            self.eval_jacobian(sys, t, y, f0);
+            lu.h = 0.0;
+        }
+        if lu.h != h_step || !lu.mat.is_factored() {
+            lu.h = 0.0;
+            self.stats.lu_decomps += 1;
+            if let Err(e) = lu.mat.factor(&self.jac, h_step) {
+                self.singular(a, e, t, h_step)?;
+                return Ok(false);
+            }
+            lu.h = h_step;
+        }
+        Ok(true)
+    }
+
     /// A factorization of the attempt `h_step` from `t` failed: halve the step, or fail after
     /// [`MAX_SINGULAR`] consecutive failures (at once in fixed-step mode).
-    pub(super) fn singular(
+    fn singular(
         &mut self,
         a: &mut Attempts,
         e: SingularPivot,

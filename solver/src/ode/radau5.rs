@@ -60,7 +60,8 @@
 //! halves the step; five consecutive such failures give [`OdeError::SingularMatrix`]. Ten
 //! consecutive Newton failures give [`OdeError::NewtonFailure`].
 
-use super::implicit::{contraction, implicit_integrator, Core, Newton, NIT, SAFE, THET};
+use super::implicit::{contraction, implicit_integrator, Core, Factors, IterationMatrix, Newton};
+use super::implicit::{NIT, SAFE, THET};
 use super::lu::{DenseLu, SingularPivot};
 use super::{error_norm, DenseOutput, Integrator, Interpolant, OdeError, OdeSystem, Options};
 use super::{Stats, StepDense, StepMemory, Tolerance};
@@ -131,14 +132,9 @@ pub struct Radau5 {
     rtol_t: f64,
     atol_t: Tolerance,
     fnewt: f64,
-    fac1_c: f64,
-    alph_c: f64,
-    beta_c: f64,
 
-    e1: DenseLu<f64>,
-    e2: DenseLu<c64>,
-    /// Step size of the stored factors (valid if both are factored).
-    lu_h: f64,
+    /// `γ/h I − J` and `(α + iβ)/h I − J`.
+    lu: Factors<Matrices>,
 
     f0: Vec<f64>,
     z1: Vec<f64>,
@@ -159,6 +155,36 @@ pub struct Radau5 {
     h_cont: f64,
     /// Contraction of the last Newton iteration.
     theta: f64,
+}
+
+/// The real and complex iteration matrices `γ/h I − J` and `(α + iβ)/h I − J`, with the
+/// eigenvalues `γ`, `α ± iβ` of `A⁻¹`.
+#[derive(Debug, Clone)]
+struct Matrices {
+    e1: DenseLu<f64>,
+    e2: DenseLu<c64>,
+    fac1: f64,
+    alph: f64,
+    beta: f64,
+}
+
+impl IterationMatrix for Matrices {
+    fn factor(&mut self, jac: &[f64], h: f64) -> Result<(), SingularPivot> {
+        self.e1.set_shifted(self.fac1 / h, jac);
+        self.e2
+            .set_shifted(c64::new(self.alph / h, self.beta / h), jac);
+        self.e1.factor()?;
+        self.e2.factor()
+    }
+
+    fn is_factored(&self) -> bool {
+        self.e1.is_factored() && self.e2.is_factored()
+    }
+
+    fn invalidate(&mut self) {
+        self.e1.invalidate();
+        self.e2.invalidate();
+    }
 }
 
 /// Dense output of one Radau5 step: the collocation polynomial `cont` (see [`Radau5`]'s
@@ -208,12 +234,13 @@ impl Radau5 {
             rtol_t,
             atol_t,
             fnewt,
-            fac1_c,
-            alph_c,
-            beta_c,
-            e1: DenseLu::new(n),
-            e2: DenseLu::new(n),
-            lu_h: 0.0,
+            lu: Factors::new(Matrices {
+                e1: DenseLu::new(n),
+                e2: DenseLu::new(n),
+                fac1: fac1_c,
+                alph: alph_c,
+                beta: beta_c,
+            }),
             f0: vec![0.0; n],
             z1: vec![0.0; n],
             z2: vec![0.0; n],
@@ -251,23 +278,6 @@ impl Radau5 {
         }
     }
 
-    /// Factor `γ/h I − J` and `(α + iβ)/h I − J`.
-    fn factor(&mut self, h: f64) -> Result<(), SingularPivot> {
-        self.lu_h = 0.0;
-        self.e1.set_shifted(self.fac1_c / h, &self.core.jac);
-        self.e2
-            .set_shifted(c64::new(self.alph_c / h, self.beta_c / h), &self.core.jac);
-        self.core.stats.lu_decomps += 1;
-        self.e1.factor()?;
-        self.e2.factor()?;
-        self.lu_h = h;
-        Ok(())
-    }
-
-    fn lu_valid_for(&self, h: f64) -> bool {
-        self.lu_h == h && self.e1.is_factored() && self.e2.is_factored()
-    }
-
     /// Simplified Newton iteration for the stages of the step `(t, y) → t + h`.
     /// `t3` is the end time (exactly `t_end` on the last step).
     fn newton<S: OdeSystem + ?Sized>(
@@ -280,9 +290,9 @@ impl Radau5 {
         first: bool,
     ) -> Newton {
         let n = self.core.n;
-        let fac1 = self.fac1_c / h;
-        let alphn = self.alph_c / h;
-        let betan = self.beta_c / h;
+        let fac1 = self.lu.mat.fac1 / h;
+        let alphn = self.lu.mat.alph / h;
+        let betan = self.lu.mat.beta / h;
         // Starting values.
         if first || !self.cont_ok {
             for i in 0..n {
@@ -347,8 +357,8 @@ impl Radau5 {
                 let r3 = TI31 * a1 + TI32 * a2 + TI33 * a3 + s3 * alphn + s2 * betan;
                 self.cplx[i] = c64::new(r2, r3);
             }
-            self.e1.solve_in_place(&mut self.z1);
-            self.e2.solve_in_place(&mut self.cplx);
+            self.lu.mat.e1.solve_in_place(&mut self.z1);
+            self.lu.mat.e2.solve_in_place(&mut self.cplx);
             newt += 1;
             self.core.stats.newton_iters += 1;
             let mut sum = 0.0;
@@ -411,7 +421,7 @@ impl Radau5 {
             self.tmp[i] = ez + self.f0[i];
             self.tmp2[i] = y[i] + self.z3[i];
         }
-        self.e1.solve_in_place(&mut self.tmp);
+        self.lu.mat.e1.solve_in_place(&mut self.tmp);
         let mut err = error_norm(&self.tmp, y, &self.tmp2, self.rtol_t, &self.atol_t).max(1e-10);
         if err >= 1.0 && refilter {
             for i in 0..n {
@@ -422,7 +432,7 @@ impl Radau5 {
             for i in 0..n {
                 self.tmp[i] = self.w1[i] + self.w2[i];
             }
-            self.e1.solve_in_place(&mut self.tmp);
+            self.lu.mat.e1.solve_in_place(&mut self.tmp);
             err = error_norm(&self.tmp, y, &self.tmp2, self.rtol_t, &self.atol_t).max(1e-10);
         }
         if err.is_finite() {
@@ -460,15 +470,8 @@ impl Radau5 {
         let mut first = !self.cont_ok;
         loop {
             let (h_step, last) = self.core.plan(&mut a, *t, t_end)?;
-            if a.need_jac {
-                self.core.eval_jacobian(sys, *t, y, &self.f0);
-                self.lu_h = 0.0;
-            }
-            if !self.lu_valid_for(h_step) {
-                if let Err(e) = self.factor(h_step) {
-                    self.core.singular(&mut a, e, *t, h_step)?;
-                    continue;
-                }
+            if !(self.core).prepare(&mut a, &mut self.lu, sys, *t, y, &self.f0, h_step)? {
+                continue;
             }
             let fixed = self.core.fixed_step.is_some();
             let t3 = if last { t_end } else { *t + h_step };
@@ -552,9 +555,7 @@ impl Radau5 {
 
     /// Forget both LU factors and the collocation polynomial (for [`Integrator::reset`]).
     fn drop_factors(&mut self) {
-        self.e1.invalidate();
-        self.e2.invalidate();
-        self.lu_h = 0.0;
+        self.lu.invalidate();
         self.cont_ok = false;
         self.theta = THET;
     }
