@@ -211,11 +211,6 @@ impl Esdirk {
         })
     }
 
-    /// The options in use.
-    pub fn options(&self) -> &Options {
-        &self.core.opts
-    }
-
     /// The method's Butcher tableau `(A, b, b̂, c)` with the diagonal `γ` filled in.
     #[allow(clippy::type_complexity)]
     pub fn tableau() -> ([[f64; S]; S], [f64; S], [f64; S], [f64; S]) {
@@ -228,13 +223,6 @@ impl Esdirk {
             bhat[i] = B[i] - E[i];
         }
         (a, B, bhat, C)
-    }
-
-    /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
-    /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
-    /// failure is an error. `None` returns to adaptive stepping.
-    pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
-        self.core.set_fixed_step(h)
     }
 
     /// Solve stage `i` (≥ 1); on success `k[i]` holds its derivative. Updates `theta_max`.
@@ -453,7 +441,13 @@ impl Esdirk {
     }
 }
 
-implicit_integrator!(Esdirk);
+implicit_integrator! {
+    Esdirk;
+    /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
+    /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
+    /// failure is an error. `None` returns to adaptive stepping.
+    fn set_fixed_step;
+}
 
 #[cfg(test)]
 mod tests {

@@ -556,12 +556,27 @@ pub(super) fn contraction(
     None
 }
 
-/// The [`Integrator`](super::Integrator) implementation of an implicit method `$ty` with a
-/// field `core: Core` and the inherent methods `run` (the step loop of
-/// `integrate_observed`) and `drop_factors` (forget the LU factors and any extrapolation
-/// data).
+/// The shared public face of an implicit method `$ty` with a field `core: Core` and the
+/// inherent methods `run` (the step loop of `integrate_observed`) and `drop_factors`
+/// (forget the LU factors and any extrapolation data): `options`, `set_fixed_step` (with the
+/// method's own docs) and the [`Integrator`](super::Integrator) implementation.
 macro_rules! implicit_integrator {
-    ($ty:ident) => {
+    (
+        $ty:ident;
+        $(#[$fixed_doc:meta])* fn set_fixed_step;
+    ) => {
+        impl $ty {
+            /// The options in use.
+            pub fn options(&self) -> &Options {
+                &self.core.opts
+            }
+
+            $(#[$fixed_doc])*
+            pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
+                self.core.set_fixed_step(h)
+            }
+        }
+
         impl Integrator for $ty {
             fn integrate_observed<S: OdeSystem + ?Sized>(
                 &mut self,

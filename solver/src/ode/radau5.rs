@@ -260,18 +260,6 @@ impl Radau5 {
         })
     }
 
-    /// The options in use.
-    pub fn options(&self) -> &Options {
-        &self.core.opts
-    }
-
-    /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
-    /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
-    /// failure or singular matrix is an error. `None` returns to adaptive stepping.
-    pub fn set_fixed_step(&mut self, h: Option<f64>) -> Result<(), OdeError> {
-        self.core.set_fixed_step(h)
-    }
-
     fn update_scal(&mut self, y: &[f64]) {
         for i in 0..self.core.n {
             self.scal[i] = self.atol_t.get(i) + self.rtol_t * y[i].abs();
@@ -561,7 +549,13 @@ impl Radau5 {
     }
 }
 
-implicit_integrator!(Radau5);
+implicit_integrator! {
+    Radau5;
+    /// Fixed-step mode (for convergence studies): with `Some(h)` every step has size `h`
+    /// (the last one ends exactly at `t_end`), the error estimate is not used and a Newton
+    /// failure or singular matrix is an error. `None` returns to adaptive stepping.
+    fn set_fixed_step;
+}
 
 #[cfg(test)]
 mod tests {
