@@ -37,6 +37,7 @@ mod dop853;
 mod dopri5;
 mod error;
 mod esdirk;
+mod implicit;
 mod jacobian;
 pub mod lu;
 mod options;
@@ -81,6 +82,48 @@ pub trait DenseOutput {
     fn t_new(&self) -> f64;
     /// Interpolated state at `t ∈ [t_old, t_new]` into `out`.
     fn eval(&self, t: f64, out: &mut [f64]);
+}
+
+/// The interpolant of one step, evaluated through [`StepDense`].
+pub(crate) trait Interpolant {
+    /// The interpolated state at `t` of the step `[t_old, t_new]` of size `h` into `out`.
+    fn interpolate(&self, t_old: f64, t_new: f64, h: f64, t: f64, out: &mut [f64]);
+}
+
+/// The [`DenseOutput`] of one step `[t_old, t_new]` of size `h`: the step's span and its
+/// method-specific interpolant `poly`.
+#[derive(Debug)]
+pub(crate) struct StepDense<P> {
+    pub t_old: f64,
+    pub t_new: f64,
+    pub h: f64,
+    pub poly: P,
+}
+
+impl<P> StepDense<P> {
+    #[inline]
+    pub(crate) fn new(t_old: f64, t_new: f64, h: f64, poly: P) -> Self {
+        StepDense {
+            t_old,
+            t_new,
+            h,
+            poly,
+        }
+    }
+}
+
+impl<P: Interpolant> DenseOutput for StepDense<P> {
+    fn t_old(&self) -> f64 {
+        self.t_old
+    }
+    fn t_new(&self) -> f64 {
+        self.t_new
+    }
+    #[inline]
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        self.poly
+            .interpolate(self.t_old, self.t_new, self.h, t, out);
+    }
 }
 
 /// An adaptive one-step method.
@@ -131,6 +174,30 @@ pub trait Integrator {
     /// integration with the same step-size history.
     fn restore(&mut self, memory: StepMemory);
 }
+
+/// The [`Integrator`] accessors every method shares, for an `impl Integrator` block of a
+/// type whose field `core` has `stats: Stats`, `h_next: Option<f64>` and
+/// `memory() -> StepMemory`.
+macro_rules! integrator_accessors {
+    () => {
+        fn stats(&self) -> &Stats {
+            &self.core.stats
+        }
+
+        fn clear_stats(&mut self) {
+            self.core.stats = Stats::default();
+        }
+
+        fn next_step(&self) -> Option<f64> {
+            self.core.h_next
+        }
+
+        fn memory(&self) -> StepMemory {
+            self.core.memory()
+        }
+    };
+}
+use integrator_accessors;
 
 /// What an integrator carries from one call to the next besides its factorizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
