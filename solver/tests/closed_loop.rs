@@ -39,11 +39,7 @@ fn run(mut g: Gyro, h: f64, steps: usize, rate: impl Fn(f64) -> f64) -> Vec<(f64
         g.set_inputs(u).unwrap();
         let mut d = Inputs {
             rate: (rate(t + h) - rate(t)) / h,
-            alpha_in: 0.0,
-            alpha_out: 0.0,
-            tuning_gain: 0.0,
-            temperature: 0.0,
-            drive_voltage: 0.0,
+            ..Inputs::ZERO
         };
         d.rate = if d.rate.is_finite() { d.rate } else { 0.0 };
         g.set_input_derivatives(d).unwrap();

@@ -443,7 +443,7 @@ impl FmuModel for EigenGyro {
     fn new() -> Self {
         EigenGyro {
             config: Config::default(),
-            d_inputs: zero_inputs(),
+            d_inputs: Inputs::ZERO,
             gyro: None,
             outputs: Cell::new(Outputs::default()),
             outputs_fresh: Cell::new(false),
@@ -587,17 +587,6 @@ fn step_failed(t: f64, h: f64, e: solver::gyro::GyroError) -> ModelError {
 #[inline(never)]
 fn invalid_input(name: &'static str, v: f64, e: solver::gyro::GyroError) -> ModelError {
     ModelError::invalid(name, v, e.to_string())
-}
-
-fn zero_inputs() -> Inputs {
-    Inputs {
-        rate: 0.0,
-        alpha_in: 0.0,
-        alpha_out: 0.0,
-        tuning_gain: 0.0,
-        temperature: 0.0,
-        drive_voltage: 0.0,
-    }
 }
 
 #[cfg(test)]

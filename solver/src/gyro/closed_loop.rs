@@ -194,6 +194,16 @@ pub enum Input {
 }
 
 impl Inputs {
+    /// Every field 0: no input derivatives (what a set input leaves for its derivative).
+    pub const ZERO: Inputs = Inputs {
+        rate: 0.0,
+        alpha_in: 0.0,
+        alpha_out: 0.0,
+        tuning_gain: 0.0,
+        temperature: 0.0,
+        drive_voltage: 0.0,
+    };
+
     /// The field of one input.
     pub fn field_mut(&mut self, which: Input) -> &mut f64 {
         match which {
@@ -686,15 +696,6 @@ struct MechCache {
     force_l: [[f64; 2]; 2],
 }
 
-const ZERO_INPUTS: Inputs = Inputs {
-    rate: 0.0,
-    alpha_in: 0.0,
-    alpha_out: 0.0,
-    tuning_gain: 0.0,
-    temperature: 0.0,
-    drive_voltage: 0.0,
-};
-
 impl Gyro {
     /// Initialize at time 0 with the given inputs (see the module docs).
     pub fn new(config: GyroConfig, inputs: Inputs) -> Result<Gyro, GyroError> {
@@ -863,7 +864,7 @@ impl Gyro {
             gyro,
             cal: cal_out,
             inputs,
-            d_inputs: ZERO_INPUTS,
+            d_inputs: Inputs::ZERO,
             time: 0.0,
             phase_anchor: 0.0,
             state,
@@ -900,7 +901,7 @@ impl Gyro {
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), GyroError> {
         inputs.validate()?;
         self.inputs = inputs;
-        self.d_inputs = ZERO_INPUTS;
+        self.d_inputs = Inputs::ZERO;
         Ok(())
     }
 
@@ -1081,7 +1082,7 @@ impl Gyro {
         y[idx::PSI] = 0.0;
         self.state = y;
         self.time += h;
-        if self.d_inputs != ZERO_INPUTS {
+        if self.d_inputs != Inputs::ZERO {
             self.inputs = self.inputs.at(&self.d_inputs, h);
         }
         Ok(())
@@ -1193,7 +1194,7 @@ impl Gyro {
         saved: &mut Option<Cache>,
     ) -> Result<(), OdeError> {
         let amp_min = 0.5 * self.cal.drive_amplitude;
-        let time_varying = sys.m.d_inputs != ZERO_INPUTS;
+        let time_varying = sys.m.d_inputs != Inputs::ZERO;
         let p = &mut self.propagator;
         let locked = Loop::theta(y).abs() < 0.1 && y[idx::LPF].hypot(y[idx::LPF + 2]) > amp_min;
         let mut accepted = None;
