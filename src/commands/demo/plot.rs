@@ -3,19 +3,19 @@
 //! a band of white rate noise, so each panel also shows its centred 10 ms moving average
 //! ([`MEAN_WINDOW`]), which follows the truth visibly.
 //!
-//! Drawn with `plotters`' bitmap backend. Text goes through its pure-Rust `ab_glyph`
-//! rasterizer with DejaVu Sans embedded in the binary, so no system font library
-//! (fontconfig, freetype) is needed.
+//! Drawn with `plotters`' bitmap backend on the shared [`canvas`](crate::commands::canvas)
+//! (embedded font, no system font library).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
+
+pub use crate::commands::canvas::PlotError;
+use crate::commands::canvas::{canvas, draw_error, FONT};
 
 /// The figure's size in pixels.
 pub const SIZE: (u32, u32) = (1400, 950);
 
-const FONT: &str = "sans-serif";
 /// The true yaw rate: wide and light so that the estimate stays visible on top.
 /// (The legend of the upper panel sits lower right, where the manoeuvre is over and
 /// the rate is back near zero.)
@@ -52,25 +52,6 @@ fn moving_mean(time: &[f64], y: &[f64], window: f64) -> Vec<f64> {
             (prefix[hi] - prefix[lo]) / (hi - lo).max(1) as f64
         })
         .collect()
-}
-
-/// Errors of [`draw`].
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// The embedded font did not parse (a broken build).
-    #[error("the embedded DejaVu Sans font could not be loaded")]
-    Font,
-    /// Drawing or encoding failed.
-    #[error("cannot draw {path}: {message}")]
-    Draw {
-        /// The PNG.
-        path: PathBuf,
-        /// What plotters said.
-        message: String,
-    },
-    /// No samples.
-    #[error("nothing to plot: the series are empty or differ in length")]
-    Empty,
 }
 
 /// The series to draw, all in display units.
@@ -120,15 +101,13 @@ fn range(values: &[&[f64]]) -> (f64, f64) {
 pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError> {
     let n = s.time.len();
     if n == 0 || s.truth.len() != n || s.estimate.len() != n || s.error.len() != n {
-        return Err(PlotError::Empty);
+        return Err(PlotError::Empty {
+            path: path.to_path_buf(),
+            title: "lane change (the series are empty or differ in length)".into(),
+        });
     }
-    register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).map_err(|_| PlotError::Font)?;
-    let fail = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let fail = |e: &dyn std::fmt::Display| draw_error(path, e);
+    let root = canvas(path, SIZE)?;
     let (upper, lower) = root.split_vertically(SIZE.1 * 58 / 100);
     let (t0, t1) = (s.time[0], s.time[n - 1].max(s.time[0] + 1e-12));
 
@@ -274,7 +253,7 @@ mod tests {
                 },
                 &labels
             ),
-            Err(PlotError::Empty)
+            Err(PlotError::Empty { .. })
         ));
     }
 }

@@ -2,15 +2,15 @@
 //! logarithmic axes, drawn with `plotters`' bitmap backend and the embedded DejaVu Sans
 //! (as the demo's plot: no system font library needed).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 
-const FONT: &str = "sans-serif";
+pub use crate::commands::canvas::PlotError;
+use crate::commands::canvas::{canvas, draw_error, FONT};
 
 /// Series colours, in order.
 pub const PALETTE: [RGBColor; 6] = [
@@ -21,30 +21,6 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
     RGBColor(90, 90, 90),
 ];
-
-/// Errors of [`draw`].
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// The embedded font did not parse (a broken build).
-    #[error("the embedded DejaVu Sans font could not be loaded")]
-    Font,
-    /// Drawing or encoding failed.
-    #[error("cannot draw {path}: {message}")]
-    Draw {
-        /// The PNG.
-        path: PathBuf,
-        /// What plotters said.
-        message: String,
-    },
-    /// A panel with nothing finite to show.
-    #[error("{path}: panel `{title}` has no finite data")]
-    Empty {
-        /// The PNG.
-        path: PathBuf,
-        /// The panel.
-        title: String,
-    },
-}
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -177,13 +153,8 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
 
 /// Draw `panels` in a grid of `cols` columns to `path` (PNG) of `size` pixels.
 pub fn draw(path: &Path, size: (u32, u32), cols: usize, panels: &[Panel]) -> Result<(), PlotError> {
-    register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).map_err(|_| PlotError::Font)?;
-    let fail = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let fail = |e: &dyn std::fmt::Display| draw_error(path, e);
+    let root = canvas(path, size)?;
     let cols = cols.max(1);
     let rows = panels.len().div_ceil(cols).max(1);
     let areas = root.split_evenly((rows, cols));
@@ -240,10 +211,7 @@ pub fn draw(path: &Path, size: (u32, u32), cols: usize, panels: &[Panel]) -> Res
             ),
             (true, true) => on(area, panel, (x0..x1).log_scale(), (y0..y1).log_scale()),
         };
-        r.map_err(|m| PlotError::Draw {
-            path: path.to_path_buf(),
-            message: m,
-        })?;
+        r.map_err(|m| draw_error(path, &m))?;
     }
     root.present().map_err(|e| fail(&e))?;
     Ok(())
