@@ -98,37 +98,8 @@ fn acquisition_falls_back_to_the_adaptive_integrator() {
     assert_eq!(st.fallbacks, 5);
 }
 
-mod alloc_count {
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-
-    thread_local! {
-        static COUNT: Cell<usize> = const { Cell::new(0) };
-    }
-
-    /// Counts allocations made by the current thread.
-    pub struct Counting;
-
-    // SAFETY: forwards to the system allocator; only counts.
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-            COUNT.with(|c| c.set(c.get() + 1));
-            // SAFETY: same contract as the caller's.
-            unsafe { System.alloc(l) }
-        }
-        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-            // SAFETY: same contract as the caller's.
-            unsafe { System.dealloc(p, l) }
-        }
-    }
-
-    pub fn count() -> usize {
-        COUNT.with(|c| c.get())
-    }
-}
-
-#[global_allocator]
-static ALLOC: alloc_count::Counting = alloc_count::Counting;
+#[path = "support/alloc_count.rs"]
+mod alloc_count;
 
 /// `advance` allocates nothing in the envelope fidelity: not the first step (operator
 /// refresh), not the steady steps, not a step size change, not the adaptive fallback.

@@ -835,37 +835,8 @@ fn zero_pivot_halves_step_and_recovers() {
     assert!((y[0] - ex).abs() < 25.0 * 1e-8 * ex, "{} vs {ex}", y[0]);
 }
 
-mod alloc_count {
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-
-    thread_local! {
-        static COUNT: Cell<usize> = const { Cell::new(0) };
-    }
-
-    /// Counts allocations made by the current thread.
-    pub struct Counting;
-
-    // SAFETY: forwards to the system allocator; only adds a thread-local counter.
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-            COUNT.with(|c| c.set(c.get() + 1));
-            // SAFETY: same contract as the caller's.
-            unsafe { System.alloc(l) }
-        }
-        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-            // SAFETY: same contract as the caller's.
-            unsafe { System.dealloc(p, l) }
-        }
-    }
-
-    pub fn count() -> usize {
-        COUNT.with(|c| c.get())
-    }
-}
-
-#[global_allocator]
-static ALLOC: alloc_count::Counting = alloc_count::Counting;
+#[path = "support/alloc_count.rs"]
+mod alloc_count;
 
 /// Every `integrate` call allocates nothing (checked to fail when the observer allocates).
 #[test]
