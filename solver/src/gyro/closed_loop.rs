@@ -681,10 +681,28 @@ pub struct Gyro {
     integrator: Dop853,
     propagator: Propagator,
     exponential: bool,
-    noise: Option<NoiseBank>,
+    noise: Option<NoiseSlot>,
     /// The step's device matrices for the last temperature and setting seen by
     /// [`advance`](Self::advance) (derived data: not serialized, rebuilt on demand).
     mech_cache: Option<MechCache>,
+}
+
+/// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
+/// moves two pointers rather than the generator, and the copy is refreshed in place (no
+/// allocation per step).
+#[derive(Debug, Clone)]
+struct NoiseSlot {
+    bank: Box<NoiseBank>,
+    backup: Box<NoiseBank>,
+}
+
+impl NoiseSlot {
+    fn new(bank: NoiseBank) -> Self {
+        NoiseSlot {
+            backup: Box::new(bank.clone()),
+            bank: Box::new(bank),
+        }
+    }
 }
 
 /// Device matrices (and the Brownian force factor) at one temperature and setting.
@@ -846,7 +864,7 @@ impl Gyro {
                     ));
                 }
             }
-            Some(NoiseBank::new(config.noise)?)
+            Some(NoiseSlot::new(NoiseBank::new(config.noise)?))
         } else {
             None
         };
@@ -975,6 +993,11 @@ impl Gyro {
         }
     }
 
+    /// The noise generator, when noise is on.
+    fn bank(&self) -> Option<&NoiseBank> {
+        self.noise.as_ref().map(|s| &*s.bank)
+    }
+
     /// Device matrices and Brownian force factor at the inputs `u`: from the cache when the
     /// temperature and setting are those it holds, else computed.
     fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
@@ -987,7 +1010,7 @@ impl Gyro {
         let eq = self.gyro.eq2(u.temperature)?;
         let theta = self.gyro.params().electrode_pair_angle_deg;
         let mech = Mech::new(&eq, theta, &setting);
-        let force_l = match &self.noise {
+        let force_l = match self.bank() {
             Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
                 .ok_or_else(|| {
                     GyroError::parameter(
@@ -1060,10 +1083,13 @@ impl Gyro {
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
         let mut saved: Option<Cache> = None;
-        let mut bank = self.noise.take();
-        let bank0 = bank.clone();
+        let mut slot = self.noise.take();
+        if let Some(s) = &mut slot {
+            s.backup.clone_from(&s.bank);
+        }
         let mut y = self.state;
-        let result = self.integrate_step(&model, h, &mut y, bank.as_mut(), &mut saved);
+        let bank = slot.as_mut().map(|s| &mut *s.bank);
+        let result = self.integrate_step(&model, h, &mut y, bank, &mut saved);
         if let Err(e) = result {
             self.integrator.restore(memory);
             let p = &mut self.propagator;
@@ -1072,10 +1098,13 @@ impl Gyro {
             if let Some(c) = saved {
                 p.cache = c;
             }
-            self.noise = bank0;
+            if let Some(s) = &mut slot {
+                std::mem::swap(&mut s.bank, &mut s.backup);
+            }
+            self.noise = slot;
             return Err(e);
         }
-        self.noise = bank;
+        self.noise = slot;
         // Fold the phase deviation into the anchor; ψ restarts at 0.
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
         self.phase_anchor = phi.rem_euclid(TAU);
@@ -1269,7 +1298,7 @@ impl Gyro {
         let Ok(mut model) = self.step_model() else {
             return out;
         };
-        if let Some(b) = &self.noise {
+        if let Some(b) = self.bank() {
             model = model.with_noise(&b.held(), sf);
         }
         let omega = model.electronics.omega(y);
@@ -1391,7 +1420,7 @@ impl Gyro {
                 w.f64s(col);
             }
         }
-        if let Some(b) = &self.noise {
+        if let Some(b) = self.bank() {
             let mut words = Vec::with_capacity(b.state_len());
             b.save(&mut words);
             w.u32(words.len() as u32);
@@ -1566,7 +1595,7 @@ impl Gyro {
             }
             bank.restore(&words)
                 .map_err(|e| bad(at, format!("noise state: {e}")))?;
-            Some(bank)
+            Some(NoiseSlot::new(bank))
         } else {
             None
         };
