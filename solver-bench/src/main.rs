@@ -58,7 +58,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 /// Initial step used by every method (russell requires `h_ini ≥ 1e-8`).
 const H0_STIFF: f64 = 1e-6;
-const H0_GYRO: f64 = 1e-8;
+const H0_GYRO: f64 = Gyro::H0;
 const VDP_T_END: f64 = 3000.0;
 const ROBER_T_END: f64 = 4e10;
 
@@ -245,7 +245,7 @@ impl Bench {
         let (atol, h) = match p {
             Problem::Vdp => (Tolerance::Scalar(rtol), H0_STIFF),
             Problem::Rober => (Tolerance::Vector(rober_atol(rtol).to_vec()), H0_STIFF),
-            Problem::Gyro => (Tolerance::Scalar(1e-3 * rtol), H0_GYRO),
+            Problem::Gyro => (Tolerance::Scalar(Gyro::ATOL_PER_RTOL * rtol), H0_GYRO),
         };
         Options {
             rtol,
@@ -311,7 +311,7 @@ impl Bench {
                     atol: match p {
                         Problem::Vdp => vec![rtol; 2],
                         Problem::Rober => rober_atol(rtol).to_vec(),
-                        Problem::Gyro => vec![1e-3 * rtol; 4],
+                        Problem::Gyro => vec![Gyro::ATOL_PER_RTOL * rtol; 4],
                     },
                     h0: if p == Problem::Gyro {
                         H0_GYRO
@@ -350,7 +350,7 @@ impl Bench {
                     Problem::Vdp => (vdp_russell(), rtol, H0_STIFF),
                     // Scalar atol on the scaled system = rober_atol on the original one.
                     Problem::Rober => (rober_russell(), rober_atol(rtol)[0], H0_STIFF),
-                    Problem::Gyro => (gyro_russell(self.gyro), 1e-3 * rtol, H0_GYRO),
+                    Problem::Gyro => (gyro_russell(self.gyro), Gyro::ATOL_PER_RTOL * rtol, H0_GYRO),
                 };
                 let setup = RussellSetup {
                     method: peer.russell_method(),
@@ -416,14 +416,14 @@ fn pairs() -> Vec<(Problem, Ours, Peer, f64, Vec<f64>)> {
             Problem::Gyro,
             Ours::Dop853,
             Peer::RussellDopri8,
-            1e-8,
+            Gyro::RTOL,
             gyro_sweep.clone(),
         ),
         (
             Problem::Gyro,
             Ours::Dopri5,
             Peer::RussellDopri5,
-            1e-8,
+            Gyro::RTOL,
             gyro_sweep,
         ),
     ]
@@ -558,7 +558,7 @@ fn profile(args: Vec<String>) -> Result<(), String> {
         let atol = match prob {
             Problem::Vdp => rtol,
             Problem::Rober => rober_atol(rtol)[0],
-            Problem::Gyro => 1e-3 * rtol,
+            Problem::Gyro => Gyro::ATOL_PER_RTOL * rtol,
         };
         let h_ini = if prob == Problem::Gyro {
             H0_GYRO
