@@ -1,36 +1,69 @@
 //! Closed-loop cost, side by side in one process (`cargo bench -p solver --bench closed_loop`):
 //!
-//! - carrier fidelity of the closed loop against the open-loop carrier ODE of the mechanical
-//!   part (`gyro::carrier::CarrierOde`, the solver benchmark's gyroscope problem) per
-//!   simulated millisecond, both with DOP853 at the same tolerance;
+//! - carrier fidelity of the closed loop per simulated millisecond against two open-loop
+//!   carrier problems, all with DOP853:
+//!   - the solver benchmark's open-loop carrier problem itself
+//!     ([`OpenLoopGyro`](solver::ode::problems::OpenLoopGyro), from rest over 2 ms at its
+//!     main-line tolerances `rtol = 1e-8`, `atol = 1e-11`), the peer the issue names;
+//!   - the mechanical part of the same device (`gyro::carrier::CarrierOde`) on its steady
+//!     state at the closed loop's own tolerances (`rtol` and the same per-state scales), the
+//!     strictly like-for-like peer;
 //! - envelope fidelity: cost of one 1 ms `advance` against the same with the adaptive
 //!   DOP853 path only (`set_exponential_propagation(false)`).
 //!
-//! Prints ratios (times on this shared machine are noisy; ratios of runs interleaved in
-//! one process are not). Medians of several repetitions.
+//! Times on this shared machine are noisy, and the noise only ever adds time, so each
+//! figure is the minimum over repetitions interleaved in one process (the median is printed
+//! beside it).
 //!
-//! The second line splits the carrier ratio into step counts (deterministic) and wall time
-//! per step. The two problems take nearly the same steps — the closed loop ~6 % fewer: its
-//! 10 electronics states are smooth, so they dilute the RMS error norm (15 components
+//! The third line splits the like-for-like ratio into step counts (deterministic) and wall
+//! time per step. The two problems take nearly the same steps — the closed loop ~6 % fewer:
+//! its 10 electronics states are smooth, so they dilute the RMS error norm (15 components
 //! instead of 4) more than they add to it — so the whole difference is cost per step: the
 //! closed loop's right-hand side (phase detector, NCO sine and cosine, four demodulators and
 //! filters, PLL, the feedback state `w`) and DOP853's per-component work on 15 states
-//! instead of 4. The comparison is otherwise like for like (same device, tolerances, start
-//! on the steady state, 1 ms calls); one difference is inherent: the open-loop drive phase
-//! is a function of time, so its `cos` can be evaluated ahead of the state it multiplies,
-//! while the NCO phase of the closed loop is a state and its sine and cosine sit on the
-//! chain of dependent operations from one stage to the next.
+//! instead of 4. One difference is inherent: the open-loop drive phase is a function of
+//! time, so its `cos` can be evaluated ahead of the state it multiplies, while the NCO phase
+//! of the closed loop is a state and its sine and cosine sit on the chain of dependent
+//! operations from one stage to the next.
 
 use solver::gyro::analysis::OperatingPoint;
 use solver::gyro::carrier::CarrierOde;
 use solver::gyro::params::T_REF;
 use solver::gyro::{calibrate, DeviceParams, Fidelity, Gyro, GyroConfig, Gyroscope, Inputs};
+use solver::ode::problems::OpenLoopGyro;
 use solver::ode::{Dop853, Integrator, Options, Stats, Tolerance};
 use std::time::Instant;
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// Repetitions of each measurement.
+const REPS: usize = 9;
+
+/// `(minimum, median)` of the samples.
+fn min_median(mut v: Vec<f64>) -> (f64, f64) {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    (v[0], v[v.len() / 2])
+}
+
+/// Wall time per simulated millisecond of the solver benchmark's open-loop carrier problem
+/// as that benchmark runs it (from rest, one call to its end, main-line tolerances).
+fn solver_benchmark_ms() -> f64 {
+    let g = OpenLoopGyro::standard();
+    let rtol = OpenLoopGyro::RTOL;
+    let mut integ = Dop853::new(
+        4,
+        Options {
+            rtol,
+            atol: Tolerance::Scalar(OpenLoopGyro::ATOL_PER_RTOL * rtol),
+            h_init: Some(OpenLoopGyro::H0),
+            ..Options::default()
+        },
+    )
+    .expect("dop853");
+    let (mut t, mut y) = (0.0, vec![0.0; 4]);
+    let start = Instant::now();
+    integ
+        .integrate(&g, &mut t, &mut y, g.t_end)
+        .expect("integrate");
+    start.elapsed().as_secs_f64() / (g.t_end * 1e3)
 }
 
 /// Wall time per simulated millisecond and the integrator's work counters.
@@ -101,22 +134,32 @@ fn closed_loop_ms(fidelity: Fidelity, span: f64, h: f64, exponential: bool) -> (
 fn main() {
     let rtol = GyroConfig::default().rtol;
     let span = 4e-3;
-    let (mut open, mut closed) = (Vec::new(), Vec::new());
+    let (mut open, mut bench, mut closed) = (Vec::new(), Vec::new(), Vec::new());
     let (mut open_stats, mut closed_stats) = (Stats::default(), Stats::default());
-    for _ in 0..5 {
+    for _ in 0..REPS {
         let (t, s) = open_loop_ms(span, rtol);
         open.push(t);
         open_stats = s;
+        bench.push(solver_benchmark_ms());
         let (t, s) = closed_loop_ms(Fidelity::Carrier, span, 1e-3, true);
         closed.push(t);
         closed_stats = s;
     }
-    let (o, c) = (median(open), median(closed));
+    let ((o, o_med), (b, b_med), (c, c_med)) =
+        (min_median(open), min_median(bench), min_median(closed));
     println!(
-        "bench carrier closed loop vs open-loop carrier ODE: {:.1} ms vs {:.1} ms wall per simulated ms, ratio {:.2} (target <= 1.5)",
+        "bench carrier closed loop vs the solver benchmark's open-loop carrier problem: {:.1} ms vs {:.1} ms wall per simulated ms, ratio {:.2} (target <= 1.5; medians {:.2})",
+        c * 1e3,
+        b * 1e3,
+        c / b,
+        c_med / b_med
+    );
+    println!(
+        "bench carrier closed loop vs the same device's open loop at its tolerances: {:.1} ms vs {:.1} ms, ratio {:.2} (medians {:.2})",
         c * 1e3,
         o * 1e3,
-        c / o
+        c / o,
+        c_med / o_med
     );
     // Where a ratio comes from: step counts (the same every run) against cost per step.
     let per_ms = |s: &Stats| {
@@ -140,7 +183,7 @@ fn main() {
         ex.push(closed_loop_ms(Fidelity::Envelope, 2.0, 1e-3, true).0);
         ad.push(closed_loop_ms(Fidelity::Envelope, 0.2, 1e-3, false).0);
     }
-    let (e, a) = (median(ex), median(ad));
+    let ((e, _), (a, _)) = (min_median(ex), min_median(ad));
     println!(
         "bench envelope advance(1 ms): exponential {:.2} us vs adaptive DOP853 {:.2} us, ratio {:.3}; real-time factor {:.0}",
         e * 1e6,

@@ -119,11 +119,14 @@ fn bit_flips_are_detected() {
 #[test]
 fn wrong_version_and_invalid_values_are_rejected() {
     let bytes = running(Fidelity::Envelope).serialize();
-    let mut v2 = bytes.clone();
-    v2[8..12].copy_from_slice(&3u32.to_le_bytes());
-    reseal(&mut v2);
-    let e = Gyro::deserialize(&v2).unwrap_err().to_string();
-    assert!(e.contains("version 3"), "{e}");
+    // Version 2 (the filter states in the previous order) and a future version 4.
+    for version in [2u32, 4] {
+        let mut other = bytes.clone();
+        other[8..12].copy_from_slice(&version.to_le_bytes());
+        reseal(&mut other);
+        let e = Gyro::deserialize(&other).unwrap_err().to_string();
+        assert!(e.contains(&format!("version {version}")), "{e}");
+    }
     // A NaN in the state vector, correctly sealed: refused, naming the field.
     // Layout: header 20, device 12×8, electronics 3×8 + 2 + 8, fidelity 1, rtol 8,
     // noise configuration 1 + 8 + 1 + 4×8, calibration 9×8, inputs 6×8, derivatives 6×8,

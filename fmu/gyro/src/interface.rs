@@ -426,7 +426,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
 ];
 
 impl FmuModel for EigenGyro {
-    const STATE_VERSION: u32 = 2;
+    const STATE_VERSION: u32 = 3;
 
     fn info() -> &'static ModelInfo {
         &INFO

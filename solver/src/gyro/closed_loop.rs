@@ -378,7 +378,7 @@ struct StepModel {
 }
 
 /// The noise inputs of one grid interval in model units.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct NoiseTerms {
     /// Force envelopes on the two coordinates (N).
     force: [C; 2],
@@ -567,7 +567,7 @@ impl OdeSystem for EnvelopeOde<'_> {
         let d = dot_c(mech.cd, vel);
         let sv = dot_c(mech.cs, vel) + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);
-        e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, omega, dydt);
+        e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, dydt);
         dydt[idx::MECH] = dq[0].re;
         dydt[idx::MECH + 1] = dq[0].im;
         dydt[idx::MECH + 2] = dq[1].re;
@@ -577,12 +577,22 @@ impl OdeSystem for EnvelopeOde<'_> {
 
 /// The carrier-fidelity ODE of one step.
 #[derive(Debug, Clone, Copy)]
-struct CarrierLoopOde(StepModel);
+struct CarrierLoopOde {
+    m: StepModel,
+    /// The mechanical coefficients when they are constant over the segment (inputs held,
+    /// device matrices fixed).
+    held: Option<HeldMech>,
+    /// Whether any noise term is non-zero (without noise their products are skipped).
+    noisy: bool,
+}
 
 impl CarrierLoopOde {
-    #[inline]
-    fn phase(&self, tau: f64, y: &[f64]) -> f64 {
-        self.0.phase_anchor + self.0.electronics.omega_c * tau + y[idx::PSI]
+    /// The carrier system of one segment with the model `m` held.
+    fn new(m: StepModel) -> Self {
+        let noisy = m.noise != NoiseTerms::default();
+        let held = (!m.varying_mech && m.d_inputs == Inputs::ZERO)
+            .then(|| HeldMech::new(&m.mech, &m.inputs, &m.noise));
+        CarrierLoopOde { m, held, noisy }
     }
 }
 
@@ -592,60 +602,109 @@ impl OdeSystem for CarrierLoopOde {
     }
 
     fn rhs(&self, tau: f64, y: &[f64], dydt: &mut [f64]) {
+        match (&self.held, self.noisy) {
+            (Some(h), false) => self.rhs_with::<false>(h, tau, y, dydt),
+            (Some(h), true) => self.rhs_with::<true>(h, tau, y, dydt),
+            (None, _) => self.rhs_varying(tau, y, dydt),
+        }
+    }
+}
+
+impl CarrierLoopOde {
+    /// The right-hand side when the inputs or the device matrices vary within the segment:
+    /// the mechanical coefficients formed afresh at `τ` (out of line, so that the held case
+    /// keeps its registers free).
+    #[inline(never)]
+    fn rhs_varying(&self, tau: f64, y: &[f64], dydt: &mut [f64]) {
+        let u = self.m.inputs_at(tau);
+        let h = HeldMech::new(&self.m.mech_at(&u), &u, &self.m.noise);
+        self.rhs_with::<true>(&h, tau, y, dydt);
+    }
+
+    #[inline(always)]
+    fn rhs_with<const NOISY: bool>(&self, h: &HeldMech, tau: f64, y: &[f64], dydt: &mut [f64]) {
         // Cut to the known length once (the integrator checks it), so that none of the
         // constant indices below carries its own bounds check.
         let y = &y[..CARRIER_DIM];
         let dydt = &mut dydt[..CARRIER_DIM];
-        let s = &self.0;
-        let u = s.inputs_at(tau);
-        // The step's matrices by reference unless they vary within the step (no copy of
-        // `Mech` per evaluation).
-        let varying;
-        let mech = if s.varying_mech {
-            varying = s.mech_at(&u);
-            &varying
-        } else {
-            &s.mech
-        };
+        let e = &self.m.electronics;
+        let n = &self.m.noise;
         let theta = Loop::theta(y);
-        let omega = s.electronics.omega_at(y, theta);
-        let (sp, cp) = nco_sin_cos(self.phase(tau, y));
+        let (sp, cp) = nco_sin_cos(self.m.phase_anchor + e.omega_c * tau + y[idx::PSI]);
         let q = [y[idx::MECH], y[idx::MECH + 1]];
         let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
         let w = y[idx::MECH + 4];
-        let volt = u.drive_voltage * cp + mech.k_fb * w;
-        let n = &s.noise;
-        let id = mech.cd[0] * v[0] + mech.cd[1] * v[1];
+        let id = h.cd[0] * v[0] + h.cd[1] * v[1];
         // Band-limited noise currents and forces: Re(X e^{jφ}) of their envelopes.
-        let is = mech.cs[0] * v[0] + mech.cs[1] * v[1] + (n.current.re * cp - n.current.im * sp);
+        let mut is = h.cs[0] * v[0] + h.cs[1] * v[1];
+        if NOISY {
+            is += n.current.re * cp - n.current.im * sp;
+        }
         // cos(φ + φ_s), sin(φ + φ_s).
-        let e = &s.electronics;
         let (cps, sps) = (cp * e.cos_ps - sp * e.sin_ps, sp * e.cos_ps + cp * e.sin_ps);
         e.rhs_at(
             y,
             [
                 2.0 * id * cp,
                 -2.0 * id * sp,
-                2.0 * is * cps + n.bias_current,
+                2.0 * is * cps + if NOISY { n.bias_current } else { 0.0 },
                 -2.0 * is * sps,
             ],
             theta,
-            omega,
             dydt,
         );
-        // 1/m does not depend on the state, so it is formed off the dependency chain from
-        // one stage to the next; the drive term, which waits for the NCO, is added last.
-        let inv_m = 1.0 / mech.m;
-        for i in 0..2 {
-            // The noise force (band-limited: Re(F e^{jφ}) of its envelope).
-            let mut f = n.force[i].re * cp - n.force[i].im * sp;
-            for j in 0..2 {
-                f -= (mech.c[i][j] + u.rate * mech.g[i][j]) * v[j] + mech.k[i][j] * q[j];
+        let acc: [f64; 2] = std::array::from_fn(|i| {
+            // Everything but the drive term, which waits for the NCO, is formed first.
+            let mut a = h.feedback[i] * w;
+            if NOISY {
+                a += h.force[i].re * cp - h.force[i].im * sp;
             }
-            dydt[idx::MECH + i] = v[i];
-            dydt[idx::MECH + 2 + i] = (f + mech.b[i] * volt) * inv_m;
-        }
+            for j in 0..2 {
+                a -= h.damping[i][j] * v[j] + h.stiffness[i][j] * q[j];
+            }
+            a + h.drive[i] * cp
+        });
+        dydt[idx::MECH..idx::MECH + 2].copy_from_slice(&v);
+        dydt[idx::MECH + 2..idx::MECH + 4].copy_from_slice(&acc);
         dydt[idx::MECH + 4] = id;
+    }
+}
+
+/// The mechanical coefficients of the carrier right-hand side at given inputs, divided by
+/// the modal mass once (`M = m I`), so that `v' = (F_n + b (V_d cos φ + k_fb w) − (C + Ω G) v
+/// − K q) / m` costs no division per evaluation.
+#[derive(Debug, Clone, Copy)]
+struct HeldMech {
+    /// `(C + Ω G) / m`.
+    damping: [[f64; 2]; 2],
+    /// `K / m`.
+    stiffness: [[f64; 2]; 2],
+    /// `b V_d / m`.
+    drive: [f64; 2],
+    /// `b k_fb / m`.
+    feedback: [f64; 2],
+    /// Noise force envelopes `/ m`.
+    force: [C; 2],
+    cd: [f64; 2],
+    cs: [f64; 2],
+}
+
+impl HeldMech {
+    fn new(mech: &Mech, u: &Inputs, noise: &NoiseTerms) -> Self {
+        let inv_m = 1.0 / mech.m;
+        HeldMech {
+            damping: std::array::from_fn(|i| {
+                std::array::from_fn(|j| (mech.c[i][j] + u.rate * mech.g[i][j]) * inv_m)
+            }),
+            stiffness: std::array::from_fn(|i| std::array::from_fn(|j| mech.k[i][j] * inv_m)),
+            drive: std::array::from_fn(|i| mech.b[i] * u.drive_voltage * inv_m),
+            feedback: std::array::from_fn(|i| mech.b[i] * mech.k_fb * inv_m),
+            force: std::array::from_fn(|i| {
+                C::new(noise.force[i].re * inv_m, noise.force[i].im * inv_m)
+            }),
+            cd: mech.cd,
+            cs: mech.cs,
+        }
     }
 }
 
@@ -796,10 +855,10 @@ impl Gyro {
         };
         let mut state = [0.0; CARRIER_DIM];
         if el.start_locked {
-            state[idx::LPF] = dphasor.0;
-            state[idx::LPF + 2] = dphasor.1;
-            state[idx::LPF + 4] = sr;
-            state[idx::LPF + 6] = si;
+            state[idx::DRIVE] = dphasor.0;
+            state[idx::DRIVE + 1] = dphasor.1;
+            state[idx::SENSE] = sr;
+            state[idx::SENSE + 1] = si;
             state[idx::Z] = w - omega_center;
             match config.fidelity {
                 Fidelity::Envelope => {
@@ -831,14 +890,16 @@ impl Gyro {
         let iss = scale_factor.abs();
         let wf = TAU * el.lpf_cutoff_hz;
         let rtol = config.rtol;
+        // In the order of `idx`: the drive pair and its derivatives, the sense pair and its
+        // derivatives, the PI integrator, the NCO phase.
         let mut scales = vec![
             ids,
-            wf * ids,
             ids,
             wf * ids,
+            wf * ids,
+            iss,
             iss,
             wf * iss,
-            iss,
             wf * iss,
             TAU,
             1.0,
@@ -1199,7 +1260,7 @@ impl Gyro {
                 }
             }
             Fidelity::Carrier => {
-                let sys = CarrierLoopOde(StepModel {
+                let sys = CarrierLoopOde::new(StepModel {
                     noise: terms.0,
                     electronics: terms.1,
                     ..*model
@@ -1225,7 +1286,7 @@ impl Gyro {
         let amp_min = 0.5 * self.cal.drive_amplitude;
         let time_varying = sys.m.d_inputs != Inputs::ZERO;
         let p = &mut self.propagator;
-        let locked = Loop::theta(y).abs() < 0.1 && y[idx::LPF].hypot(y[idx::LPF + 2]) > amp_min;
+        let locked = Loop::theta(y).abs() < 0.1 && y[idx::DRIVE].hypot(y[idx::DRIVE + 1]) > amp_min;
         let mut accepted = None;
         if p.cooldown > 0 {
             p.cooldown -= 1;
@@ -1282,8 +1343,8 @@ impl Gyro {
     pub fn outputs(&self) -> Outputs {
         let y = &self.state;
         let sf = self.cal.scale_factor;
-        let (id_i, id_q) = (y[idx::LPF], y[idx::LPF + 2]);
-        let (is_i, is_q) = (y[idx::LPF + 4], y[idx::LPF + 6]);
+        let (id_i, id_q) = (y[idx::DRIVE], y[idx::DRIVE + 1]);
+        let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
         let amp = id_i.hypot(id_q);
         let theta = Loop::theta(y);
         let mut out = Outputs {
@@ -1615,5 +1676,58 @@ impl Gyro {
             noise: bank,
             mech_cache: None,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The carrier right-hand side with the coefficients held over the segment (and the
+    /// noise products skipped when there is no noise) is the general path, which forms the
+    /// coefficients afresh at each `τ` from the interpolated inputs, to the bit: with zero
+    /// input derivatives both evaluate the same expressions.
+    #[test]
+    fn carrier_rhs_held_path_is_the_general_path() {
+        let cfg = GyroConfig {
+            fidelity: Fidelity::Carrier,
+            ..GyroConfig::default()
+        };
+        let inputs = Inputs {
+            rate: 0.3,
+            ..Inputs::default()
+        };
+        let g = Gyro::new(cfg, inputs).expect("gyro");
+        let quiet = g.step_model().expect("step model");
+        let noisy = StepModel {
+            noise: NoiseTerms {
+                force: [C::new(3e-12, -2e-12), C::new(1e-12, 4e-12)],
+                current: C::new(2e-12, -1e-12),
+                bias_current: 5e-13,
+            },
+            ..quiet
+        };
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d; // xorshift64, fixed seed
+        let mut unit = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (m, with_noise) in [(quiet, false), (noisy, true)] {
+            let held = CarrierLoopOde::new(m);
+            assert!(held.held.is_some());
+            assert_eq!(held.noisy, with_noise);
+            let general = CarrierLoopOde { held: None, ..held };
+            for k in 0..200 {
+                let tau = k as f64 * 5e-6;
+                let y: [f64; CARRIER_DIM] =
+                    std::array::from_fn(|i| g.state[i] * (1.0 + 1e-3 * unit()) + 1e-9 * unit());
+                let (mut a, mut b) = ([0.0; CARRIER_DIM], [0.0; CARRIER_DIM]);
+                held.rhs(tau, &y, &mut a);
+                general.rhs(tau, &y, &mut b);
+                assert_eq!(a, b, "noise {with_noise}, tau {tau}");
+            }
+        }
     }
 }

@@ -139,9 +139,19 @@ impl PllGains {
 }
 
 /// Indices of the electronics part of the closed-loop state (both fidelities).
+///
+/// The two demodulator channels of a filter pair sit side by side, `[I, Q, I', Q']`, so that
+/// the filter's right-hand side is the same operation on both lanes and each derivative
+/// pair is formed and stored as one 2-lane vector (which the integrator's vector loads of
+/// the stage then read without waiting for two separate stores to retire).
 pub(crate) mod idx {
-    /// Filter states: `[I_d x, I_d x', Q_d x, Q_d x', I_s x, I_s x', Q_s x, Q_s x']`.
+    /// First filter state: the drive pair, then the sense pair.
     pub const LPF: usize = 0;
+    /// Filtered drive channel: `I_d, Q_d` at `DRIVE, DRIVE + 1`, their derivatives at
+    /// `DRIVE + 2, DRIVE + 3`.
+    pub const DRIVE: usize = LPF;
+    /// Filtered sense channel, laid out as [`DRIVE`].
+    pub const SENSE: usize = LPF + 4;
     /// PI integrator (rad/s).
     pub const Z: usize = 8;
     /// NCO phase deviation `ψ` within the step (rad).
@@ -165,7 +175,7 @@ impl Loop {
     /// (evaluated by [`phase_detector`]).
     #[inline]
     pub fn theta(y: &[f64]) -> f64 {
-        phase_detector(y[idx::LPF + 2], y[idx::LPF])
+        phase_detector(y[idx::DRIVE + 1], y[idx::DRIVE])
     }
 
     /// NCO frequency `ω = ω_c + K_p θ + z`.
@@ -181,22 +191,27 @@ impl Loop {
     }
 
     /// Electronics derivatives for the demodulator inputs `u = [I_d, Q_d, I_s, Q_s]`
-    /// (before filtering), writing filter, PI and phase derivatives; `θ` and `ω` are those
-    /// of `y` ([`theta`](Self::theta), [`omega_at`](Self::omega_at)), computed once by the
-    /// caller.
+    /// (before filtering), writing filter, PI and phase derivatives; `θ` is that of `y`
+    /// ([`theta`](Self::theta)), computed once by the caller. The phase derivative is
+    /// `ψ' = ω − ω_c = K_p θ + z`, formed without `ω_c`.
     #[inline(always)]
-    pub fn rhs_at(&self, y: &[f64], u: [f64; 4], theta: f64, omega: f64, dydt: &mut [f64]) {
+    pub fn rhs_at(&self, y: &[f64], u: [f64; 4], theta: f64, dydt: &mut [f64]) {
         let w2 = self.wf * self.wf;
         let damp = std::f64::consts::SQRT_2 * self.wf;
-        for (ch, &uc) in u.iter().enumerate() {
-            let i = idx::LPF + 2 * ch;
-            dydt[i] = y[i + 1];
+        for (base, uc) in [(idx::DRIVE, [u[0], u[1]]), (idx::SENSE, [u[2], u[3]])] {
+            let x = [y[base], y[base + 1]];
+            let xd = [y[base + 2], y[base + 3]];
             // ω_f² (u − x) − √2 ω_f x', grouped so that u, the last input to be ready,
             // enters through one product and one difference.
-            dydt[i + 1] = w2 * uc - (w2 * y[i] + damp * y[i + 1]);
+            let xdd: [f64; 2] = std::array::from_fn(|c| w2 * uc[c] - (w2 * x[c] + damp * xd[c]));
+            dydt[base..base + 2].copy_from_slice(&xd);
+            dydt[base + 2..base + 4].copy_from_slice(&xdd);
         }
-        dydt[idx::Z] = self.gains.ki * theta;
-        dydt[idx::PSI] = omega - self.omega_c;
+        // z' = K_i θ, ψ' = ω − ω_c = K_p θ + z, as one 2-lane operation (`+ 0` leaves K_i θ
+        // as it is, but for the sign of a zero).
+        let (gain, offset) = ([self.gains.ki, self.gains.kp], [0.0, y[idx::Z]]);
+        let zpsi: [f64; 2] = std::array::from_fn(|c| gain[c] * theta + offset[c]);
+        dydt[idx::Z..idx::Z + 2].copy_from_slice(&zpsi);
     }
 
     /// Rotate a sense phasor by `e^{−jφ_s}`.
@@ -274,7 +289,10 @@ pub(crate) fn nco_sin_cos(phi: f64) -> (f64, f64) {
     if phi.is_nan() || phi.abs() >= NCO_REDUCTION_MAX {
         return phi.sin_cos();
     }
-    let n = (phi * INV_PIO2 + ROUND) - ROUND;
+    // t = 1.5 · 2⁵² + n: its low mantissa bits are n in two's complement (|n| < 2²⁰), so
+    // n mod 4 is read from them (no float-to-integer conversion).
+    let t = phi * INV_PIO2 + ROUND;
+    let n = t - ROUND;
     // Exact (Sterbenz) and then one rounding: |error| ≤ ulp(r)/2 + |n| · 2⁻¹⁰⁸.
     let r = (phi - n * P1) - n * P1T;
     let z = r * r;
@@ -290,7 +308,7 @@ pub(crate) fn nco_sin_cos(phi: f64) -> (f64, f64) {
     // Quadrant n mod 4: (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for 0, 1, 2, 3. The
     // quadrant changes every quarter carrier period, so it is applied with bit masks rather
     // than a branch the predictor would miss.
-    let q = (n as i64) as u64;
+    let q = t.to_bits();
     let swap = (q & 1).wrapping_neg();
     let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
     let sin_bits = (sb & !swap) | (cb & swap);

@@ -1,9 +1,10 @@
 //! Byte-level helpers of the [`Gyro`](super::Gyro) state format (little-endian, no pointers).
 //!
-//! # Format (version 2: version 1 plus the noise configuration and generator state)
+//! # Format (version 3: version 2 with the filter states in channel-pair order, see
+//! `electronics::idx`; version 2 added the noise configuration and generator state)
 //! ```text
 //! magic    8 bytes  "EGYROST\0"
-//! version  u32 LE   2
+//! version  u32 LE   3
 //! length   u64 LE   payload bytes
 //! payload  length bytes (fields in the order of `Gyro::serialize`; f64 as IEEE bits LE,
 //!          u64/u32 LE, bool and enum as one byte)
@@ -16,7 +17,7 @@
 use super::GyroError;
 
 pub(crate) const MAGIC: [u8; 8] = *b"EGYROST\0";
-pub(crate) const VERSION: u32 = 2;
+pub(crate) const VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;
 
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
