@@ -16,12 +16,17 @@
 //! Integrated with [`Dop853`].
 //!
 //! The right-hand side runs ~3.6e5 times per simulated millisecond, so it avoids work that
-//! does not change the equations: the step's matrices are used by reference unless they vary
-//! within the step, the phase detector and the NCO sine/cosine take the cheap paths of
-//! [`electronics`](super::electronics) (equal to `atan2` and `sin_cos` to rounding), `1/m`
-//! is formed off the chain of dependent operations from one stage to the next, and the
-//! state slices are cut to their length once so that constant indices carry no bounds
-//! checks.
+//! does not change the equations: when the inputs are held over the segment (no input
+//! derivatives, fixed device matrices) its mechanical coefficients are formed once per
+//! segment, already divided by `m` (`(C + Ω G)/m`, `K/m`, `b V_d/m`, `b k_fb/m`), and without
+//! noise the noise products are skipped; otherwise they are formed at each `τ` from the
+//! interpolated inputs (a test checks both paths agree to the bit). The phase detector and
+//! the NCO sine/cosine take the cheap paths of [`electronics`](super::electronics) (equal
+//! to `atan2` and `sin_cos` to rounding). The state slices are cut to their length once so
+//! that constant indices carry no bounds checks, and the derivatives are written in pairs
+//! (`idx`: `[I, Q, I', Q']` per filter, `(z, ψ)`, `q`, `v`) that each leave as one 16-byte
+//! store — the integrator reads the stage back with 16-byte loads, which would otherwise
+//! wait for two 8-byte stores to retire (the pairs took ~8 % off a step).
 //!
 //! # Envelope fidelity
 //! Writing `q = Re(Q e^{jφ})` in the frame of the NCO (`φ' = ω`) and dropping `Q''` (first-
@@ -621,6 +626,8 @@ impl CarrierLoopOde {
         self.rhs_with::<true>(&h, tau, y, dydt);
     }
 
+    /// The right-hand side with the mechanical coefficients `h`; `NOISY = false` skips the
+    /// noise products (all zero).
     #[inline(always)]
     fn rhs_with<const NOISY: bool>(&self, h: &HeldMech, tau: f64, y: &[f64], dydt: &mut [f64]) {
         // Cut to the known length once (the integrator checks it), so that none of the

@@ -39,7 +39,8 @@
 //!   final addition (measured: within 1 ulp). Everything else (acquisition, `I ≤ 0`, zeros,
 //!   non-finite values) is `f64::atan2` itself.
 //! - **NCO sine and cosine.** `φ` is reduced to `r = φ − n π/2 ∈ [−π/4, π/4]` with
-//!   `n = round(2φ/π)` and `π/2` split Cody–Waite style into a 33-bit head (so `n · head` is
+//!   `n = round(2φ/π)` (read, with `n mod 4`, from the bits of `2φ/π + 1.5 · 2⁵²`) and `π/2`
+//!   split Cody–Waite style into a 33-bit head (so `n · head` is
 //!   exact for `|n| < 2²⁰`, i.e. `|φ| < 1e6` rad, `NCO_REDUCTION_MAX`) and its 53-bit tail;
 //!   `sin r`, `cos r` are fdlibm's minimax polynomials (error < 1 ulp on `[−π/4, π/4]`),
 //!   evaluated in Estrin's form, and the quadrant `n mod 4` swaps and negates them with
