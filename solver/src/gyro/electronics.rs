@@ -236,18 +236,25 @@ pub(crate) const PHASE_CUBIC_MAX: f64 = 1.0 / 16384.0;
 #[inline]
 pub(crate) fn phase_detector(q: f64, i: f64) -> f64 {
     // Strict `<`: false for NaN, for i ≤ 0 and for q = ±∞, which all go to atan2, as does
-    // q = ±0 (the series would return +0 for −0).
+    // q = ±0 (the series would return +0 for −0). The locked loop (|x| < 2⁻¹⁴) takes the
+    // cubic inline; the rest is out of line.
+    if q.abs() < PHASE_CUBIC_MAX * i && q != 0.0 {
+        let x = q / i;
+        let z = x * x;
+        x + x * z * (-1.0 / 3.0)
+    } else {
+        phase_detector_wide(q, i)
+    }
+}
+
+/// [`phase_detector`] outside the locked regime: `atan x = x − x³/3 + x⁵/5 − x⁷/7 + …`
+/// truncated after `x⁷` for `2⁻¹⁴ ≤ |x| < 2⁻⁸`, `f64::atan2` otherwise.
+#[inline(never)]
+fn phase_detector_wide(q: f64, i: f64) -> f64 {
     if q != 0.0 && q.abs() < PHASE_SERIES_MAX * i {
         let x = q / i;
         let z = x * x;
-        // atan x = x − x³/3 + x⁵/5 − x⁷/7 + …, truncated after x³ when |x| < 2⁻¹⁴ (the
-        // locked loop: shorter dependency chain), after x⁷ otherwise.
-        let p = if q.abs() < PHASE_CUBIC_MAX * i {
-            -1.0 / 3.0
-        } else {
-            -1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0))
-        };
-        x + x * z * p
+        x + x * z * (-1.0 / 3.0 + z * (1.0 / 5.0 + z * (-1.0 / 7.0)))
     } else {
         q.atan2(i)
     }
