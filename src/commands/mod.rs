@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod canvas;
 pub mod crosscheck;
 pub mod demo;
+pub mod plots;
 pub mod report;
 pub mod run;
 pub mod simulate;

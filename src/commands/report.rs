@@ -21,7 +21,6 @@
 
 pub mod figures;
 mod html;
-pub mod plots;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -64,7 +63,7 @@ pub enum ReportError {
     Allan(#[from] allan::AllanError),
     /// A figure could not be drawn.
     #[error(transparent)]
-    Plot(#[from] plots::PlotError),
+    Plot(#[from] crate::commands::plots::PlotError),
     /// A file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Io {

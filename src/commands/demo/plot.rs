@@ -3,22 +3,20 @@
 //! a band of white rate noise, so each panel also shows its centred 10 ms moving average
 //! ([`MEAN_WINDOW`]), which follows the truth visibly.
 //!
-//! Drawn with `plotters`' bitmap backend on the shared [`canvas`](crate::commands::canvas)
-//! (embedded font, no system font library).
+//! Drawn as two [`Panel`]s of the figures module the report uses
+//! ([`plots`](crate::commands::plots)).
 
 use std::path::Path;
 
-use plotters::prelude::*;
+use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
-pub use crate::commands::canvas::PlotError;
-use crate::commands::canvas::{canvas, draw_error, FONT};
+pub use crate::commands::plots::PlotError;
+use crate::commands::plots::{self, Mark, Panel};
 
 /// The figure's size in pixels.
 pub const SIZE: (u32, u32) = (1400, 950);
 
 /// The true yaw rate: wide and light so that the estimate stays visible on top.
-/// (The legend of the upper panel sits lower right, where the manoeuvre is over and
-/// the rate is back near zero.)
 const TRUTH: RGBColor = RGBColor(120, 170, 230);
 /// The gyro's estimate.
 const ESTIMATE: RGBColor = RGBColor(200, 30, 30);
@@ -76,27 +74,6 @@ pub struct Labels {
     pub error_title: String,
 }
 
-/// `[lo, hi]` of the values with a margin of 8 % of the span (a tiny span around
-/// the value when all are equal).
-fn range(values: &[&[f64]]) -> (f64, f64) {
-    let (lo, hi) = values
-        .iter()
-        .flat_map(|v| v.iter())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    if !(lo.is_finite() && hi.is_finite()) {
-        return (-1.0, 1.0);
-    }
-    let span = hi - lo;
-    let pad = if span > 0.0 {
-        0.08 * span
-    } else {
-        1e-9_f64.max(lo.abs() * 1e-3)
-    };
-    (lo - pad, hi + pad)
-}
-
 /// Draw the figure to `path` (PNG).
 pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError> {
     let n = s.time.len();
@@ -106,96 +83,48 @@ pub fn draw(path: &Path, s: Series<'_>, labels: &Labels) -> Result<(), PlotError
             title: "lane change (the series are empty or differ in length)".into(),
         });
     }
-    let fail = |e: &dyn std::fmt::Display| draw_error(path, e);
-    let root = canvas(path, SIZE)?;
-    let (upper, lower) = root.split_vertically(SIZE.1 * 58 / 100);
-    let (t0, t1) = (s.time[0], s.time[n - 1].max(s.time[0] + 1e-12));
-
-    let (lo, hi) = range(&[s.truth, s.estimate]);
-    let mut chart = ChartBuilder::on(&upper)
-        .caption(&labels.title, (FONT, 28))
-        .margin(18)
-        .x_label_area_size(52)
-        .y_label_area_size(90)
-        .build_cartesian_2d(t0..t1, lo..hi)
-        .map_err(|e| fail(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("yaw rate (deg/s)")
-        .label_style((FONT, 20))
-        .axis_desc_style((FONT, 22))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    let points =
-        |y: &[f64]| -> Vec<(f64, f64)> { s.time.iter().copied().zip(y.iter().copied()).collect() };
-    chart
-        .draw_series(LineSeries::new(
-            points(s.estimate),
-            ESTIMATE_RAW.stroke_width(1),
-        ))
-        .map_err(|e| fail(&e))?
-        .label("gyro estimate (EigenGyro.rate_estimate)")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ESTIMATE_RAW.stroke_width(3)));
-    chart
-        .draw_series(LineSeries::new(points(s.truth), TRUTH.stroke_width(6)))
-        .map_err(|e| fail(&e))?
-        .label("true yaw rate (VehicleYaw.yaw_rate)")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], TRUTH.stroke_width(6)));
-    let mean = moving_mean(s.time, s.estimate, MEAN_WINDOW);
-    chart
-        .draw_series(LineSeries::new(points(&mean), ESTIMATE.stroke_width(2)))
-        .map_err(|e| fail(&e))?
-        .label("gyro estimate, 10 ms moving average")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ESTIMATE.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FONT, 20))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.4))
-        .draw()
-        .map_err(|e| fail(&e))?;
-
-    let (elo, ehi) = range(&[s.error]);
-    let mut chart = ChartBuilder::on(&lower)
-        .caption(&labels.error_title, (FONT, 24))
-        .margin(18)
-        .x_label_area_size(52)
-        .y_label_area_size(90)
-        .build_cartesian_2d(t0..t1, elo..ehi)
-        .map_err(|e| fail(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("time (s)")
-        .y_desc("error (deg/s)")
-        .label_style((FONT, 20))
-        .axis_desc_style((FONT, 22))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    chart
-        .draw_series(LineSeries::new(points(s.error), ERROR_RAW.stroke_width(1)))
-        .map_err(|e| fail(&e))?
-        .label("estimate − truth")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ERROR_RAW.stroke_width(3)));
-    let mean = moving_mean(s.time, s.error, MEAN_WINDOW);
-    chart
-        .draw_series(LineSeries::new(points(&mean), ERROR.stroke_width(2)))
-        .map_err(|e| fail(&e))?
-        .label("10 ms moving average")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 30, y)], ERROR.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((FONT, 20))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.mix(0.4))
-        .draw()
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))?;
-    Ok(())
+    let span = Some((s.time[0], s.time[n - 1].max(s.time[0] + 1e-12)));
+    // Raw traces one pixel wide (wider lines spike at the noise's zigzags), drawn first.
+    let line = |label: &str, y: &[f64], color: RGBColor, width: u32| plots::Series {
+        width,
+        ..plots::Series::new(
+            label,
+            s.time.iter().copied().zip(y.iter().copied()).collect(),
+            color,
+            Mark::Line,
+        )
+    };
+    let mut upper = Panel::new(&labels.title, "time (s)", "yaw rate (deg/s)");
+    upper.x_range = span;
+    // Lower right: the manoeuvre is over there and the rate back near zero.
+    upper.legend = SeriesLabelPosition::LowerRight;
+    upper.series = vec![
+        line(
+            "gyro estimate (EigenGyro.rate_estimate)",
+            s.estimate,
+            ESTIMATE_RAW,
+            1,
+        ),
+        line("true yaw rate (VehicleYaw.yaw_rate)", s.truth, TRUTH, 6),
+        line(
+            "gyro estimate, 10 ms moving average",
+            &moving_mean(s.time, s.estimate, MEAN_WINDOW),
+            ESTIMATE,
+            2,
+        ),
+    ];
+    let mut lower = Panel::new(&labels.error_title, "time (s)", "error (deg/s)");
+    lower.x_range = span;
+    lower.series = vec![
+        line("estimate − truth", s.error, ERROR_RAW, 1),
+        line(
+            "10 ms moving average",
+            &moving_mean(s.time, s.error, MEAN_WINDOW),
+            ERROR,
+            2,
+        ),
+    ];
+    plots::draw(path, SIZE, 1, &[upper, lower])
 }
 
 #[cfg(test)]
@@ -213,14 +142,6 @@ mod tests {
         }
         // At the ends the window is cut: mean of y[0], y[1].
         assert!((m[0] - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn ranges_have_a_margin_and_survive_flat_data() {
-        let (lo, hi) = range(&[&[0.0, 10.0], &[5.0]]);
-        assert!((lo + 0.8).abs() < 1e-12 && (hi - 10.8).abs() < 1e-12);
-        let (lo, hi) = range(&[&[2.0, 2.0]]);
-        assert!(lo < 2.0 && hi > 2.0);
     }
 
     #[test]

@@ -7,8 +7,8 @@ use plotters::prelude::{RGBColor, SeriesLabelPosition};
 use solver::allan::{self, units};
 
 use super::figures::{self, StudyPoint};
-use super::plots::{draw, Mark, Panel, Series, PALETTE};
 use super::{ReportError, Results, Row};
+use crate::commands::plots::{draw, Mark, Panel, Series, PALETTE};
 
 /// One drawn figure: file name, title, how it was obtained.
 #[derive(Debug, Clone)]

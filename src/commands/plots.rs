@@ -1,6 +1,6 @@
-//! The report's PNG figures: panels of lines, markers and error bars on linear or
-//! logarithmic axes, drawn with `plotters`' bitmap backend and the embedded DejaVu Sans
-//! (as the demo's plot: no system font library needed).
+//! The PNG figures of `report` and `demo`: a grid of panels of lines, markers and error bars
+//! on linear or logarithmic axes, drawn with `plotters`' bitmap backend on the shared
+//! [`canvas`](crate::commands::canvas) (embedded DejaVu Sans: no system font library).
 
 use std::path::Path;
 
@@ -78,6 +78,8 @@ pub struct Panel {
     pub x_log: bool,
     /// Logarithmic vertical axis.
     pub y_log: bool,
+    /// Fixed horizontal range (else from the data, with a margin).
+    pub x_range: Option<(f64, f64)>,
     /// Fixed vertical range (else from the data).
     pub y_range: Option<(f64, f64)>,
     /// The series.
@@ -95,6 +97,7 @@ impl Panel {
             y_desc: y_desc.to_owned(),
             x_log: false,
             y_log: false,
+            x_range: None,
             y_range: None,
             series: Vec::new(),
             legend: SeriesLabelPosition::UpperRight,
@@ -185,7 +188,10 @@ pub fn draw(path: &Path, size: (u32, u32), cols: usize, panels: &[Panel]) -> Res
             path: path.to_path_buf(),
             title: panel.title.clone(),
         };
-        let (x0, x1) = range(xs, panel.x_log).ok_or_else(empty)?;
+        let (x0, x1) = match panel.x_range {
+            Some(r) => r,
+            None => range(xs, panel.x_log).ok_or_else(empty)?,
+        };
         let (y0, y1) = match panel.y_range {
             Some(r) => r,
             None => range(ys.into_iter(), panel.y_log).ok_or_else(empty)?,
