@@ -340,14 +340,7 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
     let rate_sweep = figures::rate_sweep()?;
     let response = figures::time_response(&plan)?;
 
-    let all = GyroConfig {
-        noise: NoiseConfig {
-            enabled: true,
-            seed: plan.seed,
-            ..NoiseConfig::default()
-        },
-        ..GyroConfig::default()
-    };
+    let all = figures::all_noise_config(plan.seed);
     let brownian = GyroConfig {
         noise: NoiseConfig {
             sense_current_noise: 0.0,

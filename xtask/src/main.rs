@@ -268,18 +268,16 @@ fn demo(args: &[String]) -> Result<(), String> {
     fmu()?;
     let fmu_dir = target_dir().join("fmu");
     let out = target_dir().join("demo");
-    let mut cmd = vec![
-        "run",
-        "--release",
-        "--quiet",
-        "-p",
-        "eigengyro",
-        "--",
-        "demo",
-    ];
     let (fmu_dir, out) = (fmu_dir.display().to_string(), out.display().to_string());
-    cmd.extend(["--fmu-dir", &fmu_dir, "--out", &out]);
-    cmd.extend(args.iter().map(String::as_str));
+    let mut sub = vec!["demo", "--fmu-dir", &fmu_dir, "--out", &out];
+    sub.extend(args.iter().map(String::as_str));
+    eigengyro_release(&sub)
+}
+
+/// `cargo run --release --quiet -p eigengyro -- ARGS`.
+fn eigengyro_release(args: &[&str]) -> Result<(), String> {
+    let mut cmd = vec!["run", "--release", "--quiet", "-p", "eigengyro", "--"];
+    cmd.extend_from_slice(args);
     cargo(&cmd)
 }
 
@@ -305,19 +303,9 @@ fn report(args: &[String]) -> Result<(), String> {
         }
     }
     let out = target_dir().join("report").display().to_string();
-    let mut cmd = vec![
-        "run",
-        "--release",
-        "--quiet",
-        "-p",
-        "eigengyro",
-        "--",
-        "report",
-        "--out",
-        &out,
-    ];
-    cmd.extend(pass.iter().map(String::as_str));
-    cargo(&cmd)
+    let mut sub = vec!["report", "--out", &out];
+    sub.extend(pass.iter().map(String::as_str));
+    eigengyro_release(&sub)
 }
 
 fn run_capture(exe: &Path, arg: &str) -> Result<Vec<u8>, String> {

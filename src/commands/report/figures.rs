@@ -343,6 +343,18 @@ pub const PHASE_NOISES: [f64; 4] = [1e-11, 1e-10, 1e-9, 1e-8];
 /// The resolution of the phase-noise sweep.
 pub const PHASE_SWEEP_RESOLUTION: f64 = 0.008;
 
+/// The default device with every default noise source on, seeded with `seed`.
+pub fn all_noise_config(seed: u64) -> GyroConfig {
+    GyroConfig {
+        noise: NoiseConfig {
+            enabled: true,
+            seed,
+            ..NoiseConfig::default()
+        },
+        ..GyroConfig::default()
+    }
+}
+
 /// Phase noise the only source, at `resolution` and `s_phi`.
 pub fn study_config(resolution: f64, s_phi: f64, seed: u64) -> GyroConfig {
     let mut c = GyroConfig::default();
@@ -576,15 +588,7 @@ pub struct TimeResponse {
 /// Run the sequence with every noise source on (rate input linear within each 0.1 ms step,
 /// from the sinusoid's value and slope).
 pub fn time_response(plan: &Plan) -> Result<TimeResponse, ReportError> {
-    let cfg = GyroConfig {
-        noise: NoiseConfig {
-            enabled: true,
-            seed: plan.seed,
-            ..NoiseConfig::default()
-        },
-        ..GyroConfig::default()
-    };
-    let mut g = Gyro::new(cfg, Inputs::default())?;
+    let mut g = Gyro::new(all_noise_config(plan.seed), Inputs::default())?;
     let (mut time, mut input, mut output) = (Vec::new(), Vec::new(), Vec::new());
     let mut ranges = Vec::new();
     let mut t = 0.0;

@@ -222,35 +222,27 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
     );
     p.x_log = true;
     p.y_log = true;
-    let curve = |ad: &allan::AllanDeviation| -> Vec<(f64, f64)> {
-        ad.points.iter().map(|q| (q.tau, dph(q.adev))).collect()
+    // An Allan deviation as dots with its confidence intervals as bars (deg/h).
+    let with_bars = |label: &str, ad: &allan::AllanDeviation, color| Series {
+        bars: ad
+            .points
+            .iter()
+            .map(|q| (q.tau, dph(q.lower), dph(q.upper)))
+            .collect(),
+        ..Series::new(
+            label,
+            ad.points.iter().map(|q| (q.tau, dph(q.adev))).collect(),
+            color,
+            Mark::Dots,
+        )
     };
-    let mut all = Series::new(
+    p.series.push(with_bars(
         "all noise sources (68 % intervals)",
-        curve(&an.adev),
+        &an.adev,
         PALETTE[1],
-        Mark::Dots,
-    );
-    all.bars = an
-        .adev
-        .points
-        .iter()
-        .map(|q| (q.tau, dph(q.lower), dph(q.upper)))
-        .collect();
-    p.series.push(all);
-    let mut bro = Series::new(
-        "Brownian noise only",
-        curve(&br.adev),
-        PALETTE[0],
-        Mark::Dots,
-    );
-    bro.bars = br
-        .adev
-        .points
-        .iter()
-        .map(|q| (q.tau, dph(q.lower), dph(q.upper)))
-        .collect();
-    p.series.push(bro);
+    ));
+    p.series
+        .push(with_bars("Brownian noise only", &br.adev, PALETTE[0]));
     let taus: Vec<f64> = an.adev.points.iter().map(|q| q.tau).collect();
     let f = an.fit;
     p.series.push(Series::new(
