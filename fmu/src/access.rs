@@ -10,7 +10,8 @@
 use model_description::types::Causality;
 
 use crate::error::{
-    length_mismatch, model_error, non_finite, not_settable, real_out_of_range, unknown_vr, FmiError,
+    length_mismatch, model_error, non_finite, non_finite_value, not_settable, real_out_of_range,
+    unknown_vr, FmiError,
 };
 use crate::instance::Instance;
 use crate::model::FmuModel;
@@ -53,13 +54,30 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal`. A non-finite value is never returned with OK: it is
+    /// [`FmiError::NonFiniteValue`] naming the variable.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.get_values(Function::GetReal, Access::Real, vrs, out, |k, m| match k {
+        let f = Function::GetReal;
+        self.get_values(f, Access::Real, vrs, out, |k, m| match k {
             Kind::Real(r) => Some((r.get)(m)),
             _ => None,
-        })
+        })?;
+        match out.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(self.non_finite_at(f, vrs[k], out[k])),
+        }
+    }
+
+    /// The error of the non-finite value `x` of the Real `vr` (out of line).
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn non_finite_at(&self, f: Function, vr: u32, x: f64) -> FmiError {
+        let name = self
+            .table
+            .lookup(Access::Real, vr)
+            .map_or("?", |i| self.table.variables()[i].name);
+        non_finite_value(f, name, x, self.clock.time)
     }
 
     /// `fmi2GetInteger` (Integer and Enumeration variables).

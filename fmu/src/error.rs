@@ -54,6 +54,19 @@ pub enum FmiError {
         /// Value.
         value: f64,
     },
+    /// A Real variable that evaluates to a non-finite value: never returned with OK, and
+    /// the call that would produce it (initialization, a step) is refused.
+    #[error("{function}: `{name}` evaluates to {value} at t = {time}: the parameters, inputs or start time are outside the model's domain")]
+    NonFiniteValue {
+        /// Function.
+        function: &'static str,
+        /// Variable.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The instance time.
+        time: f64,
+    },
     /// A value outside the variable's declared range.
     #[error("{function}: `{name}` = {value} is outside [{min}, {max}]")]
     OutOfRange {
@@ -182,6 +195,17 @@ pub enum SerializedStateError {
     /// Bytes left after the model read its state.
     #[error("{0} trailing bytes after the model state")]
     TrailingBytes(usize),
+    /// A field holds a value that the calls producing it never would (a crafted or
+    /// corrupt buffer whose checksum matches).
+    #[error("saved `{field}` = {value} {rule}")]
+    Field {
+        /// The field: a variable name, or a part of the FMI clock (`time`, ...).
+        field: &'static str,
+        /// Its value (formatted).
+        value: String,
+        /// What it must satisfy.
+        rule: String,
+    },
     /// A read past the end, or the model rejected its saved state.
     #[error("{0}")]
     Corrupt(ModelError),
@@ -281,6 +305,17 @@ pub(crate) fn real_out_of_range(
         value: x.to_string(),
         min: min.map_or("-inf".into(), |m| m.to_string()),
         max: max.map_or("inf".into(), |m| m.to_string()),
+    }
+}
+
+#[cold]
+#[inline(never)]
+pub(crate) fn non_finite_value(f: Function, name: &'static str, value: f64, time: f64) -> FmiError {
+    FmiError::NonFiniteValue {
+        function: f.name(),
+        name,
+        value,
+        time,
     }
 }
 

@@ -6,10 +6,18 @@
 //!
 //! # Stepping
 //! `fmi2DoStep(t, h)` requires `|t − t_last| ≤ 1000 ε max(1, |t_last|)` (tolerant of
-//! floating sums of step sizes), `h > 0` and finite, and `t + h` not beyond a defined
-//! stop time; the instance time becomes `t + h`.
+//! floating sums of step sizes), `h > 0` and finite, an end time `t + h` that is finite
+//! and later than `t` (a step too small to move the time in floating point, or one that
+//! overflows, is refused), and `t + h` not beyond a defined stop time; the instance time
+//! becomes `t + h`. How long a step may run is the model's to bound (each model of this
+//! project has an Integer parameter `max_internal_steps`; running out of it is
+//! `fmi2Discard`).
 
-use crate::error::{model_error, not_allowed, FmiError, InstantiateError, ResourceLocationError};
+use model_description::types::Causality;
+
+use crate::error::{
+    model_error, non_finite_value, not_allowed, FmiError, InstantiateError, ResourceLocationError,
+};
 use crate::model::{FmuModel, ModelLog};
 use crate::state::{FmiState, Function, StateMask, StatusKind};
 use crate::status::{LogMessage, ModelError, Status};
@@ -57,6 +65,8 @@ pub struct Instance<M: FmuModel> {
     pub(crate) table: VariableTable<M>,
     /// Per variable (table order): the states in which it may be set.
     pub(crate) settable: Vec<StateMask>,
+    /// The table indices of the Real outputs, checked finite after every step.
+    real_outputs: Vec<usize>,
     name: String,
     pub(crate) model: M,
     pub(crate) clock: Clock,
@@ -102,10 +112,18 @@ impl<M: FmuModel> Instance<M> {
             .iter()
             .map(|v| StateMask::settable(v.causality, v.variability))
             .collect();
+        let real_outputs = table
+            .variables()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output && matches!(v.kind, Kind::Real(_)))
+            .map(|(i, _)| i)
+            .collect();
         let mut inst = Instance {
             model: M::new(),
             table,
             settable,
+            real_outputs,
             name: name.to_owned(),
             clock: Clock::new(),
             initial_logging: logging.clone(),
@@ -395,6 +413,17 @@ impl<M: FmuModel> Instance<M> {
                 function: f.name(),
                 error,
             })?;
+        // Derived quantities: every Real the model now shows (outputs, calculated
+        // parameters, ...) must be finite, or the parameters are outside its domain.
+        let vars = self.table.variables();
+        for v in vars {
+            if let Kind::Real(r) = &v.kind {
+                let x = (r.get)(&self.model);
+                if !x.is_finite() {
+                    return Err(non_finite_value(f, v.name, x, self.clock.time));
+                }
+            }
+        }
         self.clock.state = FmiState::StepComplete;
         self.clock.last_successful_time = self.clock.time;
         Ok(())
@@ -475,6 +504,8 @@ impl<M: FmuModel> Instance<M> {
         let accepted = t.is_finite()
             && h.is_finite()
             && h > 0.0
+            && end.is_finite()
+            && end > t
             && (t - now).abs() <= STEP_SLACK * now.abs().max(1.0)
             && self
                 .clock
@@ -486,11 +517,28 @@ impl<M: FmuModel> Instance<M> {
         match self.model_log_call(|m, log| m.do_step(t, h, log)) {
             Ok(()) => {
                 self.clock.time = end;
+                self.outputs_finite(f)?;
                 self.clock.last_successful_time = end;
                 Ok(())
             }
             Err(error) => Err(self.step_failed(error)),
         }
+    }
+
+    /// Every Real output finite after a step (else the step is refused with the first
+    /// that is not, named).
+    #[inline]
+    fn outputs_finite(&self, f: Function) -> Result<(), FmiError> {
+        let vars = self.table.variables();
+        for &i in &self.real_outputs {
+            if let Kind::Real(r) = &vars[i].kind {
+                let x = (r.get)(&self.model);
+                if !x.is_finite() {
+                    return Err(non_finite_value(f, vars[i].name, x, self.clock.time));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The arguments of `fmi2DoStep(t, h)` one by one (see the module docs), with the
@@ -512,6 +560,21 @@ impl<M: FmuModel> Instance<M> {
                 message: format!("communicationStepSize {h} must be finite and > 0"),
             });
         }
+        let end = t + h;
+        if !end.is_finite() {
+            return Err(FmiError::InvalidArgument {
+                function: f.name(),
+                message: format!("the step's end time {t} + {h} = {end} is not representable"),
+            });
+        }
+        if end <= t {
+            return Err(FmiError::InvalidArgument {
+                function: f.name(),
+                message: format!(
+                    "communicationStepSize {h:e} does not advance the time {t} (t + h == t in double precision)"
+                ),
+            });
+        }
         let now = self.clock.time;
         let diff = t - now;
         if diff.abs() > STEP_SLACK * now.abs().max(1.0) {
@@ -521,7 +584,6 @@ impl<M: FmuModel> Instance<M> {
                 diff,
             });
         }
-        let end = t + h;
         if let Some(stop) = self.clock.stop_time {
             if end > stop + STEP_SLACK * stop.abs().max(1.0) {
                 return Err(FmiError::InvalidArgument {

@@ -222,11 +222,20 @@ pub trait FmuModel: Sized + Send + Clone + 'static {
         *self = Self::new();
     }
 
+    /// Whether `exit_initialization` has succeeded (and `reset` not been called since):
+    /// a deserialized state must agree with the FMI state saved with it. `None` (the
+    /// default) when the model does not tell.
+    fn initialized(&self) -> Option<bool> {
+        None
+    }
+
     /// Write the complete state.
     fn save_state(&self, w: &mut StateWriter);
 
     /// Read a state written by [`save_state`](Self::save_state) (same
-    /// [`STATE_VERSION`](Self::STATE_VERSION)) into `self`.
+    /// [`STATE_VERSION`](Self::STATE_VERSION)) into `self`, refusing any value the model
+    /// would never hold (the layer checks the parameters and inputs through the table and
+    /// its setters afterwards; this checks the rest, such as the integration state).
     fn load_state(&mut self, r: &mut StateReader<'_>) -> Result<(), ModelError>;
 }
 

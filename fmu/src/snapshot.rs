@@ -8,6 +8,16 @@
 //! the instance's clock followed by the model's own state ([`FmuModel::save_state`]).
 //! Reading checks every header field, the checksum and the exact length before the model
 //! reads its part into a copy; the instance is not touched.
+//!
+//! The checksum catches accidents, not forgery: a buffer with a recomputed checksum can
+//! carry anything. So every field is then validated as the calls that produce it would
+//! have ([`validate_clock`], [`validate_model`]): the FMI state is one the instance can be
+//! in, the times are finite and ordered as the setup and the steps make them, every
+//! parameter and input goes through the table's checks and its own setter again (on a
+//! scratch copy, so setters' side effects do not touch the loaded state), and the model
+//! agrees with the FMI state about whether it is initialized; the model's
+//! [`load_state`](FmuModel::load_state) checks what only it knows (its integration
+//! state). A refusal names the field.
 
 use crate::error::{FmiError, SerializedStateError as E};
 use crate::hash::fnv1a_64;
@@ -15,6 +25,8 @@ use crate::instance::{Clock, Instance};
 use crate::model::{FmuModel, StateReader, StateWriter};
 use crate::state::{FmiState, Function};
 use crate::status::ModelError;
+use crate::table::VariableTable;
+use crate::variable::Kind;
 
 /// A saved FMU state (`fmi2GetFMUstate`).
 #[derive(Debug, Clone)]
@@ -147,7 +159,7 @@ impl<M: FmuModel> Instance<M> {
         let mut p = StateReader::new(payload);
         let state_byte = p.u8().map_err(corrupt)?;
         let state = FmiState::from_u8(state_byte)
-            .filter(|s| *s != FmiState::Fatal)
+            .filter(|s| RESTORABLE.contains(s))
             .ok_or(bad(E::InstanceState(state_byte)))?;
         let clock = Clock {
             state,
@@ -157,13 +169,169 @@ impl<M: FmuModel> Instance<M> {
             last_successful_time: p.f64().map_err(corrupt)?,
             terminated: p.bool().map_err(corrupt)?,
         };
+        validate_clock(&clock).map_err(bad)?;
         let mut model = self.model.clone();
         model.load_state(&mut p).map_err(corrupt)?;
         if p.remaining() != 0 {
             return Err(bad(E::TrailingBytes(p.remaining())));
         }
+        validate_model(&self.table, &model, clock.state).map_err(bad)?;
         Ok(Snapshot { clock, model })
     }
+}
+
+/// The FMI states a saved state may restore: those the instance can be in when
+/// `fmi2GetFMUstate` is called. Never `stepInProgress` or `stepCanceled` (steps are
+/// synchronous, so the instance is never in them), nor `fatal` (where no FMU-state call
+/// is allowed).
+const RESTORABLE: [FmiState; 6] = [
+    FmiState::Instantiated,
+    FmiState::InitializationMode,
+    FmiState::StepComplete,
+    FmiState::StepFailed,
+    FmiState::Terminated,
+    FmiState::Error,
+];
+
+/// The clock as `fmi2SetupExperiment`, the steps and `fmi2Terminate` make it: finite
+/// times with `startTime ≤ lastSuccessfulTime ≤ time`, a stop time (if any) finite and
+/// `≥ startTime`, the terminated flag set exactly in `terminated` (or in `error` entered
+/// from there).
+fn validate_clock(c: &Clock) -> Result<(), E> {
+    let field = |field: &'static str, value: f64, rule: &'static str| {
+        Err(E::Field {
+            field,
+            value: value.to_string(),
+            rule: rule.to_owned(),
+        })
+    };
+    if !c.start_time.is_finite() {
+        return field("startTime", c.start_time, "must be finite");
+    }
+    if !(c.time.is_finite() && c.time >= c.start_time) {
+        return field("time", c.time, "must be finite and >= startTime");
+    }
+    if !(c.last_successful_time.is_finite()
+        && c.last_successful_time >= c.start_time
+        && c.last_successful_time <= c.time)
+    {
+        return field(
+            "lastSuccessfulTime",
+            c.last_successful_time,
+            "must be finite and in [startTime, time]",
+        );
+    }
+    if let Some(stop) = c.stop_time {
+        if !(stop.is_finite() && stop >= c.start_time) {
+            return field("stopTime", stop, "must be finite and >= startTime");
+        }
+    }
+    let terminated_ok = match c.state {
+        FmiState::Terminated => c.terminated,
+        FmiState::Error => true,
+        _ => !c.terminated,
+    };
+    if !terminated_ok {
+        return Err(E::Field {
+            field: "terminated",
+            value: c.terminated.to_string(),
+            rule: format!("does not go with the instance state {}", c.state),
+        });
+    }
+    Ok(())
+}
+
+/// The loaded model as the setters and initialization would leave it: every variable
+/// with a setter (parameters and inputs) holds a value the table accepts (finite and in
+/// `[min, max]`, an item of its enumeration) and its setter accepts (applied again on a
+/// scratch copy); and the model is initialized exactly when the FMI state says so.
+fn validate_model<M: FmuModel>(
+    table: &VariableTable<M>,
+    model: &M,
+    state: FmiState,
+) -> Result<(), E> {
+    let mut scratch = model.clone();
+    for v in table.variables() {
+        let field = |value: String, rule: String| E::Field {
+            field: v.name,
+            value,
+            rule,
+        };
+        let applied = match &v.kind {
+            Kind::Real(r) => match r.set {
+                Some(set) => {
+                    let x = (r.get)(model);
+                    if !x.is_finite() {
+                        return Err(field(x.to_string(), "must be finite".into()));
+                    }
+                    if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
+                        let (lo, hi) = (
+                            r.min.unwrap_or(f64::NEG_INFINITY),
+                            r.max.unwrap_or(f64::INFINITY),
+                        );
+                        return Err(field(x.to_string(), format!("must lie in [{lo}, {hi}]")));
+                    }
+                    set(&mut scratch, x).map_err(|e| (x.to_string(), e))
+                }
+                None => Ok(()),
+            },
+            Kind::Integer(i) => match i.set {
+                Some(set) => {
+                    let x = (i.get)(model);
+                    if i.min.is_some_and(|lo| x < lo) || i.max.is_some_and(|hi| x > hi) {
+                        let (lo, hi) = (i.min.unwrap_or(i32::MIN), i.max.unwrap_or(i32::MAX));
+                        return Err(field(x.to_string(), format!("must lie in [{lo}, {hi}]")));
+                    }
+                    set(&mut scratch, x).map_err(|e| (x.to_string(), e))
+                }
+                None => Ok(()),
+            },
+            Kind::Enumeration(e) => match e.set {
+                Some(set) => {
+                    let x = (e.get)(model);
+                    if !e.declared_type.contains(x) {
+                        let rule = format!("is not an item of {}", e.declared_type.name);
+                        return Err(field(x.to_string(), rule));
+                    }
+                    set(&mut scratch, x).map_err(|err| (x.to_string(), err))
+                }
+                None => Ok(()),
+            },
+            Kind::Boolean(b) => match b.set {
+                Some(set) => {
+                    let x = (b.get)(model);
+                    set(&mut scratch, x).map_err(|e| (x.to_string(), e))
+                }
+                None => Ok(()),
+            },
+            Kind::String(s) => match s.set {
+                Some(set) => {
+                    let x = (s.get)(model).to_owned();
+                    set(&mut scratch, &x).map_err(|e| (x.clone(), e))
+                }
+                None => Ok(()),
+            },
+        };
+        if let Err((value, error)) = applied {
+            return Err(field(value, format!("refused by its setter: {error}")));
+        }
+    }
+    let expected = match state {
+        FmiState::Instantiated | FmiState::InitializationMode => Some(false),
+        FmiState::StepComplete | FmiState::StepFailed | FmiState::Terminated => Some(true),
+        // `error` is entered from any state.
+        _ => None,
+    };
+    if let (Some(want), Some(is)) = (expected, model.initialized()) {
+        if want != is {
+            return Err(E::Field {
+                field: "model",
+                value: if is { "initialized" } else { "not initialized" }.to_owned(),
+                rule: format!("does not go with the instance state {state}"),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn checksum(header: &[u8], payload: &[u8]) -> u64 {

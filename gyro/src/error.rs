@@ -456,6 +456,24 @@ pub enum GyroError {
     /// Time integration failed.
     #[error("integration: {0}")]
     Ode(#[from] OdeError),
+    /// A quantity computed from finite parameters at initialization is not finite (the
+    /// parameters are outside the model's domain, e.g. an effective mass of `DBL_MIN`).
+    #[error("`{name}` = {value}, computed from the parameters at initialization, is not finite: a parameter is outside the model's domain")]
+    DerivedNotFinite {
+        /// The quantity.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// One step needed more internal steps than it was given
+    /// ([`Gyro::advance_within`](crate::Gyro::advance_within)).
+    #[error("the step needs more than {limit} internal steps (integrator steps, exponential substeps, noise-grid segments); it was stopped {reached:e} s into the step")]
+    WorkLimit {
+        /// The internal steps it was given.
+        limit: u64,
+        /// How far into the step it had got (s).
+        reached: f64,
+    },
     /// A noise source could not be built, advanced or restored.
     #[error("noise: {0}")]
     Noise(#[from] NoiseError),

@@ -30,7 +30,14 @@ pub struct EigenGyro {
     outputs: Cell<Outputs>,
     /// Whether `outputs` are those of the current state and inputs.
     outputs_fresh: Cell<bool>,
+    /// The budget of one `fmi2DoStep` (the parameter `max_internal_steps`).
+    max_internal_steps: i32,
 }
+
+/// Default of `max_internal_steps`: the slowest kind of internal step (a carrier-fidelity
+/// integrator step with noise) takes about 1.5 µs on a 2020s x86-64 core, so a step that
+/// runs out of it returns after about a third of a second.
+const DEFAULT_MAX_INTERNAL_STEPS: i32 = 200_000;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -405,6 +412,18 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .description("flicker (1/f) bias of the sense channel as an IEEE 952 bias-instability coefficient (0 = off; default 125 deg/h)"),
     param!("nco_phase_noise", gyro::noise_model::DEFAULT_NCO_PHASE_NOISE, "rad2/Hz", "1/f demodulation phase noise: one-sided phase PSD at 1 Hz offset (0 = off)"),
     param!("noise_sample_rate", gyro::noise_model::DEFAULT_NOISE_SAMPLE_RATE, "Hz", "sampling rate of the white noise sources (the PSD is exact well below it)"),
+    V::integer("max_internal_steps", |m| m.max_internal_steps)
+        .parameter(Variability::Tunable)
+        .set_integer(|m, v| {
+            if v < 1 {
+                return Err(ModelError::invalid("max_internal_steps", v, "must be >= 1"));
+            }
+            m.max_internal_steps = v;
+            Ok(())
+        })
+        .int_range(1, i32::MAX)
+        .start_int(DEFAULT_MAX_INTERNAL_STEPS)
+        .description("most internal steps of one fmi2DoStep (attempted integrator steps, exponential substeps, noise-grid segments); a step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start), so every call returns in bounded time"),
     V::real("applied_alpha_in", |m| m.applied().alpha_in)
         .calculated_parameter()
         .depends_on(&["alpha_in", "f0", "split_ppm", "misalignment_deg", "electrode_pair_angle_deg", "auto_align", "alpha_resolution"])
@@ -426,7 +445,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
 ];
 
 impl FmuModel for EigenGyro {
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -447,6 +466,7 @@ impl FmuModel for EigenGyro {
             gyro: None,
             outputs: Cell::new(Outputs::default()),
             outputs_fresh: Cell::new(false),
+            max_internal_steps: DEFAULT_MAX_INTERNAL_STEPS,
         }
     }
 
@@ -495,13 +515,17 @@ impl FmuModel for EigenGyro {
         let Some(g) = self.gyro.as_mut() else {
             return Err(ModelError::Other("do_step before initialization".into()));
         };
-        match g.advance(h) {
+        match g.advance_within(h, self.max_internal_steps as u64) {
             Ok(()) => {
                 self.refresh();
                 Ok(())
             }
             Err(e) => Err(step_failed(t, h, e)),
         }
+    }
+
+    fn initialized(&self) -> Option<bool> {
+        Some(self.gyro.is_some())
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -518,6 +542,7 @@ impl FmuModel for EigenGyro {
             d.temperature,
             d.drive_voltage,
         ]);
+        w.i32(self.max_internal_steps);
         match &self.gyro {
             None => w.bool(false),
             Some(g) => {
@@ -548,6 +573,10 @@ impl FmuModel for EigenGyro {
             temperature: d[4],
             drive_voltage: d[5],
         };
+        d_inputs
+            .validate_derivatives()
+            .map_err(|e| ModelError::CorruptState(e.to_string()))?;
+        let max_internal_steps = r.i32()?;
         let gyro = if r.bool()? {
             let n = r.u64()?;
             if n > r.remaining() as u64 {
@@ -560,12 +589,21 @@ impl FmuModel for EigenGyro {
             for _ in 0..n {
                 bytes.push(r.u8()?);
             }
-            Some(Gyro::deserialize(&bytes).map_err(|e| ModelError::CorruptState(e.to_string()))?)
+            let g =
+                Gyro::deserialize(&bytes).map_err(|e| ModelError::CorruptState(e.to_string()))?;
+            // The parameters are those the gyro was initialized with, which the FMU shows.
+            if *g.config() != config.gyro {
+                return Err(ModelError::CorruptState(
+                    "the gyro's parameters differ from the saved parameter values".into(),
+                ));
+            }
+            Some(g)
         } else {
             None
         };
         self.config = config;
         self.d_inputs = d_inputs;
+        self.max_internal_steps = max_internal_steps;
         self.gyro = gyro;
         self.refresh();
         Ok(())

@@ -7,9 +7,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use super::guard::{
-    c_str, c_text, call_logger, component, instance_tag, new_snapshot, null_arg, slice, slice_mut,
-    snapshot, with_instance, Component, SnapshotBox,
+    c_str, c_text, call_logger, component, free_snapshot, instance_tag, new_snapshot, null_arg,
+    slice, slice_mut, snapshot, with_instance, Component,
 };
+use super::registry;
 use super::types::*;
 use crate::error::FmiError;
 use crate::instance::Instance;
@@ -95,27 +96,46 @@ pub unsafe fn instantiate<M: FmuModel>(
                     env,
                     name: name.to_owned(),
                     strings: Vec::new(),
+                    states: Default::default(),
                     inst,
                 });
                 comp.flush();
-                Box::into_raw(comp) as fmi2Component
+                let c = Box::into_raw(comp);
+                if !registry::insert(c as usize) {
+                    // SAFETY: just made by `Box::into_raw`, never handed out.
+                    drop(unsafe { Box::from_raw(c) });
+                    return fail(
+                        name,
+                        format!(
+                            "fmi2Instantiate: {} instances of this FMU are live in this process, the most it supports",
+                            registry::MAX_LIVE
+                        ),
+                    );
+                }
+                c as fmi2Component
             }
         }
     }));
     r.unwrap_or(ptr::null_mut())
 }
 
-/// `fmi2FreeInstance`: allowed in every state; a foreign pointer is ignored.
+/// `fmi2FreeInstance`: allowed in every state; frees the instance and the FMU states it
+/// still owns. A pointer that is not a live instance (NULL, foreign, already freed) is
+/// ignored without being read.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
     // SAFETY: see `component`.
     let Some(comp) = (unsafe { component::<M>(c) }) else {
         return;
     };
+    let comp: *mut Component<M> = comp;
+    // Of two racing frees of one pointer, only the one that removes it frees it.
+    if !registry::remove(comp as usize) {
+        return;
+    }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        comp.tag = 0;
-        // SAFETY: created by Box::into_raw in `instantiate`; the tag is cleared first so
-        // that a second free of the same pointer is refused.
-        drop(unsafe { Box::from_raw(comp as *mut Component<M>) });
+        // SAFETY: created by Box::into_raw in `instantiate`, and no longer in the
+        // registry, so no other call reaches it.
+        drop(unsafe { Box::from_raw(comp) });
     }));
 }
 
@@ -361,10 +381,10 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
                 return Err(null_arg(f, "FMUstate*"));
             }
             if (*state).is_null() {
-                *state = new_snapshot(comp.inst.get_fmu_state()?);
+                *state = new_snapshot(&mut comp.states, comp.inst.get_fmu_state()?);
                 Ok(())
             } else {
-                let snap = snapshot::<M>(*state, f)?;
+                let snap = snapshot::<M>(&comp.states, *state, f)?;
                 comp.inst.get_fmu_state_into(snap)
             }
         })
@@ -378,19 +398,20 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) 
     unsafe {
         with_instance::<M>(c, |comp| {
             comp.inst.guard(f)?;
-            let snap = snapshot::<M>(state, f)?;
+            let snap = snapshot::<M>(&comp.states, state, f)?;
             comp.inst.set_fmu_state(snap)
         })
     }
 }
 
-/// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL (a NULL `*state` is a no-op).
+/// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL (a NULL `*state` is a no-op; a
+/// state this instance does not own, or freed already, is refused unread).
 pub unsafe fn free_fmu_state<M: FmuModel>(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     let f = Function::FreeFmuState;
-    // SAFETY: guard; tag-checked snapshot created by `new_snapshot`.
+    // SAFETY: guard; `state` null-checked; `*state` checked against the owned states.
     unsafe {
         with_instance::<M>(c, |comp| {
             comp.inst.check_free_fmu_state()?;
@@ -400,10 +421,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(
             if (*state).is_null() {
                 return Ok(());
             }
-            snapshot::<M>(*state, f)?;
-            let b = *state as *mut SnapshotBox<M>;
-            (*b).tag = 0;
-            drop(Box::from_raw(b));
+            free_snapshot::<M>(&mut comp.states, *state, f)?;
             *state = ptr::null_mut();
             Ok(())
         })
@@ -417,11 +435,11 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     size: *mut usize,
 ) -> fmi2Status {
     let f = Function::SerializedFmuStateSize;
-    // SAFETY: guard; tag-checked snapshot; `size` null-checked.
+    // SAFETY: guard; owned snapshot; `size` null-checked.
     unsafe {
         with_instance::<M>(c, |comp| {
             comp.inst.guard(f)?;
-            let snap = snapshot::<M>(state, f)?;
+            let snap = snapshot::<M>(&comp.states, state, f)?;
             if size.is_null() {
                 return Err(null_arg(f, "size"));
             }
@@ -439,11 +457,11 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
     size: usize,
 ) -> fmi2Status {
     let f = Function::SerializeFmuState;
-    // SAFETY: guard; tag-checked snapshot; buffer checked for `size` bytes.
+    // SAFETY: guard; owned snapshot; buffer checked for `size` bytes.
     unsafe {
         with_instance::<M>(c, |comp| {
             comp.inst.guard(f)?;
-            let snap = snapshot::<M>(state, f)?;
+            let snap = snapshot::<M>(&comp.states, state, f)?;
             let bytes = comp.inst.serialize_fmu_state(f, snap)?;
             if size < bytes.len() {
                 return Err(FmiError::InvalidArgument {
@@ -467,7 +485,8 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     let f = Function::DeSerializeFmuState;
-    // SAFETY: guard; buffer checked for `size` bytes; `*state` tag-checked.
+    // SAFETY: guard; buffer checked for `size` bytes; `*state` checked against the
+    // owned states.
     unsafe {
         with_instance::<M>(c, |comp| {
             comp.inst.guard(f)?;
@@ -477,9 +496,9 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
             let bytes = slice(buffer as *const u8, size, "serializedState", f)?;
             let snap = comp.inst.deserialize_fmu_state(bytes)?;
             if (*state).is_null() {
-                *state = new_snapshot(snap);
+                *state = new_snapshot(&mut comp.states, snap);
             } else {
-                *snapshot::<M>(*state, f)? = snap;
+                *snapshot::<M>(&comp.states, *state, f)? = snap;
             }
             Ok(())
         })

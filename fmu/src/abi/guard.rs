@@ -1,12 +1,16 @@
 //! The one guard every export that takes an instance goes through ([`with_instance`]):
-//! instance pointer and tag check, `catch_unwind`, error to status, messages to the FMI
-//! logger; and the checks of the other pointers an export is given: arrays
-//! (`slice`, `slice_mut`), strings (`c_str`) and FMU states (`snapshot`).
+//! instance pointer check (the [`registry`](super::registry) of live instances, then the
+//! tag), `catch_unwind`, error to status, messages to the FMI logger; and the checks of
+//! the other pointers an export is given: arrays (`slice`, `slice_mut`), strings
+//! (`c_str`) and FMU states (`snapshot`: only the states this instance made and has not
+//! freed, looked up in its own set before the pointer is used).
 
+use std::collections::HashSet;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
+use super::registry;
 use super::types::{
     fmi2CallbackLogger, fmi2Component, fmi2ComponentEnvironment, fmi2FMUstate, fmi2Status,
 };
@@ -19,14 +23,12 @@ use crate::state::Function;
 use crate::status::{LogMessage, Status};
 
 const INSTANCE_SALT: u64 = 0x4649_4e53_5441_4e43; // "FINSTANC"
-const SNAPSHOT_SALT: u64 = 0x4653_4e41_5053_484f; // "FSNAPSHO"
 
+/// The first word of a [`Component`] of model `M`: a live address in the registry is
+/// also checked to be a component of this model (in one process, the registry of a
+/// library with several models, such as this crate's tests, holds them all).
 pub(super) fn instance_tag<M: FmuModel>() -> u64 {
     fnv1a_64(M::info().model_identifier.as_bytes()) ^ INSTANCE_SALT
-}
-
-pub(super) fn snapshot_tag<M: FmuModel>() -> u64 {
-    fnv1a_64(M::info().model_identifier.as_bytes()) ^ SNAPSHOT_SALT
 }
 
 /// What an `fmi2Component` points to.
@@ -40,15 +42,23 @@ pub struct Component<M: FmuModel> {
     pub(super) name: CString,
     /// Strings returned by the last `fmi2GetString` (valid until the next call).
     pub(super) strings: Vec<CString>,
+    /// The FMU states this instance made (`fmi2GetFMUstate`, `fmi2DeSerializeFMUstate`)
+    /// and that are not freed yet: the addresses of their `Box<Snapshot<M>>`. A state
+    /// pointer is used only when it is in this set, and the states still in it are freed
+    /// with the instance (FMI 2.0 §2.1.5: `fmi2FreeInstance` frees all memory allocated
+    /// since `fmi2Instantiate`).
+    pub(super) states: HashSet<usize>,
     pub(super) inst: Instance<M>,
 }
 
-/// What an `fmi2FMUstate` points to.
-#[repr(C)]
-#[derive(Debug)]
-pub(super) struct SnapshotBox<M: FmuModel> {
-    pub(super) tag: u64,
-    pub(super) snap: Snapshot<M>,
+impl<M: FmuModel> Drop for Component<M> {
+    fn drop(&mut self) {
+        for addr in self.states.drain() {
+            // SAFETY: every address in the set came from `Box::into_raw` in
+            // `new_snapshot` and is removed from the set when it is freed.
+            drop(unsafe { Box::from_raw(addr as *mut Snapshot<M>) });
+        }
+    }
 }
 
 pub(super) fn c_text(s: &str) -> CString {
@@ -88,14 +98,16 @@ impl<M: FmuModel> Component<M> {
     }
 }
 
-/// The component behind `c`, if `c` is a live instance of model `M`.
+/// The component behind `c`, if `c` is a live instance of model `M`: an address the
+/// registry holds (checked without reading through `c`, so a freed or foreign pointer is
+/// never dereferenced), then the model's tag.
 #[inline(always)]
 pub(super) unsafe fn component<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Component<M>> {
-    if c.is_null() || !c.cast::<Component<M>>().is_aligned() {
+    if !registry::contains(c as usize) {
         return None;
     }
-    // SAFETY: the caller passes a pointer it got from fmi2Instantiate; a foreign
-    // pointer to at least 8 readable bytes is rejected by the tag.
+    // SAFETY: a live component of this library (the registry holds only addresses
+    // returned by `fmi2Instantiate` and not freed), so its first word is readable.
     let tag = unsafe { ptr::read(c as *const u64) };
     if tag != instance_tag::<M>() {
         return None;
@@ -237,34 +249,46 @@ pub(super) unsafe fn c_str<'a>(
         })
 }
 
+/// The state behind `s`, if it is one of `states` (this instance's live FMU states); a
+/// pointer that is not (freed, of another instance, foreign) is refused unread.
 pub(super) unsafe fn snapshot<'a, M: FmuModel>(
+    states: &HashSet<usize>,
     s: fmi2FMUstate,
     f: Function,
 ) -> Result<&'a mut Snapshot<M>, FmiError> {
     if s.is_null() {
         return Err(null_arg(f, "FMUstate"));
     }
-    if !s.cast::<SnapshotBox<M>>().is_aligned() {
+    if !states.contains(&(s as usize)) {
         return Err(FmiError::InvalidArgument {
             function: f.name(),
-            message: "FMUstate was not created by this FMU".into(),
+            message: "FMUstate was not made by this instance, or was freed".into(),
         });
     }
-    // SAFETY: non-null and aligned; a foreign pointer is rejected by the tag.
-    let tag = unsafe { ptr::read(s as *const u64) };
-    if tag != snapshot_tag::<M>() {
-        return Err(FmiError::InvalidArgument {
-            function: f.name(),
-            message: "FMUstate was not created by this FMU (or was freed)".into(),
-        });
-    }
-    // SAFETY: tagged snapshot of this model.
-    Ok(unsafe { &mut (*(s as *mut SnapshotBox<M>)).snap })
+    // SAFETY: a live `Box<Snapshot<M>>` of this instance (see `Component::states`).
+    Ok(unsafe { &mut *(s as *mut Snapshot<M>) })
 }
 
-pub(super) fn new_snapshot<M: FmuModel>(snap: Snapshot<M>) -> fmi2FMUstate {
-    Box::into_raw(Box::new(SnapshotBox {
-        tag: snapshot_tag::<M>(),
-        snap,
-    })) as fmi2FMUstate
+/// A new FMU state owned by `states`.
+pub(super) fn new_snapshot<M: FmuModel>(
+    states: &mut HashSet<usize>,
+    snap: Snapshot<M>,
+) -> fmi2FMUstate {
+    let p = Box::into_raw(Box::new(snap));
+    states.insert(p as usize);
+    p as fmi2FMUstate
+}
+
+/// Free the FMU state `s` of `states` (checked by [`snapshot`] first).
+pub(super) unsafe fn free_snapshot<M: FmuModel>(
+    states: &mut HashSet<usize>,
+    s: fmi2FMUstate,
+    f: Function,
+) -> Result<(), FmiError> {
+    // SAFETY: the check of `snapshot`.
+    unsafe { snapshot::<M>(states, s, f)? };
+    states.remove(&(s as usize));
+    // SAFETY: created by `new_snapshot`, now out of the set, so freed exactly once.
+    drop(unsafe { Box::from_raw(s as *mut Snapshot<M>) });
+    Ok(())
 }

@@ -5,8 +5,8 @@
 //! module re-exports what the macro's expansion uses.
 //!
 //! Every function that takes an instance goes through one guard ([`with_instance`]):
-//! null check, instance tag check (a foreign or freed pointer is rejected before its
-//! contents are used), `catch_unwind` (a panic never crosses the C boundary; it turns
+//! the registry of live instances ([`registry`]: a foreign or freed pointer is rejected
+//! before anything is read through it), the instance's tag, `catch_unwind` (a panic never crosses the C boundary; it turns
 //! the instance `Fatal`), then the safe [`Instance`](crate::instance::Instance) method, whose `Result` becomes the
 //! status; its messages go to the FMI logger as `logger(env, name, status, category,
 //! "%s", text)` — the text is never a format string.
@@ -26,6 +26,7 @@
 pub mod common;
 pub mod cosim;
 pub mod guard;
+pub mod registry;
 pub mod types;
 
 pub use common::*;

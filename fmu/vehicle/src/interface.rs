@@ -24,9 +24,16 @@ pub struct VehicleYaw {
     input: InputRamp,
     rtol: f64,
     start_time: f64,
+    /// The budget of one `fmi2DoStep` (the parameter `max_internal_steps`).
+    max_internal_steps: i32,
     /// `Some` after initialization.
     sim: Option<Vehicle>,
 }
+
+/// Default of `max_internal_steps`: an integrator step of this 4-state system takes well
+/// under a microsecond, so a step that runs out of it returns within a fraction of a
+/// second.
+const DEFAULT_MAX_INTERNAL_STEPS: i32 = 200_000;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -256,6 +263,11 @@ impl VehicleYaw {
 }
 
 fn set_steering_input(m: &mut VehicleYaw, v: f64) -> Result<(), ModelError> {
+    // With the scenario's largest angle on top, the tyre forces must stay finite.
+    let delta = (v.abs() + m.steering.amplitude.abs()) / m.params.steering_ratio;
+    m.params
+        .check_steering("steering_input", v, delta)
+        .map_err(|e| ModelError::invalid("steering_input", v, e.to_string()))?;
     let t = m.now();
     let inp = m.input_mut();
     inp.value = v;
@@ -408,6 +420,18 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .min(1e-14)
         .max(1e-2)
         .description("relative tolerance of the integrator (the importer's tolerance overrides it when given)"),
+    V::integer("max_internal_steps", |m| m.max_internal_steps)
+        .parameter(Variability::Tunable)
+        .set_integer(|m, v| {
+            if v < 1 {
+                return Err(ModelError::invalid("max_internal_steps", v, "must be >= 1"));
+            }
+            m.max_internal_steps = v;
+            Ok(())
+        })
+        .int_range(1, i32::MAX)
+        .start_int(DEFAULT_MAX_INTERNAL_STEPS)
+        .description("most internal steps of one fmi2DoStep (attempted integrator steps); a step that needs more returns fmi2Discard at the last accepted internal step (fmi2LastSuccessfulTime), so every call returns in bounded time"),
     V::real("steering_input", VehicleYaw::steering_input)
         .input()
         .set_real(set_steering_input)
@@ -465,18 +489,21 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
 ];
 
 fn model_error(e: VehicleError) -> ModelError {
-    match e {
+    match &e {
         VehicleError::InvalidParameter {
             name,
             value,
             reason,
         } => ModelError::InvalidParameters(format!("{name} = {value}: {reason}")),
-        VehicleError::Integration(e) => ModelError::Other(e.to_string()),
+        VehicleError::InvalidState { .. } => ModelError::CorruptState(e.to_string()),
+        VehicleError::WorkLimit { .. } | VehicleError::Integration(_) => {
+            ModelError::Other(e.to_string())
+        }
     }
 }
 
 impl FmuModel for VehicleYaw {
-    const STATE_VERSION: u32 = 1;
+    const STATE_VERSION: u32 = 2;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -497,6 +524,7 @@ impl FmuModel for VehicleYaw {
             input: InputRamp::default(),
             rtol: 1e-8,
             start_time: 0.0,
+            max_internal_steps: DEFAULT_MAX_INTERNAL_STEPS,
             sim: None,
         }
     }
@@ -529,7 +557,7 @@ impl FmuModel for VehicleYaw {
         };
         // The layer checked that t is the current time within rounding; take it exactly.
         sim.t = t;
-        match sim.advance(t + h) {
+        match sim.advance_within(t + h, self.max_internal_steps as u64) {
             Ok(crossed) => {
                 if crossed > 0 {
                     log.info("logEvents", || {
@@ -545,6 +573,10 @@ impl FmuModel for VehicleYaw {
                 reason: e.to_string(),
             }),
         }
+    }
+
+    fn initialized(&self) -> Option<bool> {
+        Some(self.sim.is_some())
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -569,6 +601,7 @@ impl FmuModel for VehicleYaw {
         write_ramp(w, &self.input);
         w.f64(self.rtol);
         w.f64(self.start_time);
+        w.i32(self.max_internal_steps);
         match &self.sim {
             None => w.bool(false),
             Some(v) => {
@@ -609,6 +642,18 @@ impl FmuModel for VehicleYaw {
         let input = read_ramp(r)?;
         let rtol = r.f64()?;
         let start_time = r.f64()?;
+        let max_internal_steps = r.i32()?;
+        for (name, value) in input
+            .named()
+            .into_iter()
+            .chain([("start_time", start_time)])
+        {
+            if !value.is_finite() {
+                return Err(ModelError::CorruptState(format!(
+                    "{name} = {value}: must be finite"
+                )));
+            }
+        }
         let sim = if r.bool()? {
             let vin = read_ramp(r)?;
             let t = r.f64()?;
@@ -632,6 +677,7 @@ impl FmuModel for VehicleYaw {
             input,
             rtol,
             start_time,
+            max_internal_steps,
             sim,
         };
         Ok(())
@@ -703,7 +749,12 @@ mod tests {
                     inst.get_integer(&[vr], &mut out).unwrap();
                     assert_eq!(Some(out[0]), e.start, "{}", v.name);
                 }
-                _ => unreachable!("VehicleYaw has Real and Enumeration variables only"),
+                fmu::Kind::Integer(i) => {
+                    let mut out = [0];
+                    inst.get_integer(&[vr], &mut out).unwrap();
+                    assert_eq!(Some(out[0]), i.start, "{}", v.name);
+                }
+                _ => unreachable!("VehicleYaw has Real, Integer and Enumeration variables only"),
             }
         }
     }

@@ -56,10 +56,33 @@ pub enum VehicleError {
         /// Domain.
         reason: &'static str,
     },
+    /// A saved state value outside its domain (a crafted or corrupt state).
+    #[error("state {name} = {value}: {reason}")]
+    InvalidState {
+        /// Which value.
+        name: &'static str,
+        /// Value.
+        value: f64,
+        /// Domain.
+        reason: &'static str,
+    },
+    /// A step needed more integrator steps than it was given
+    /// ([`Vehicle::advance_within`]); the vehicle is at the last accepted time.
+    #[error("the step needs more than {limit} internal steps (attempted integrator steps); it was stopped at t = {reached}")]
+    WorkLimit {
+        /// The internal steps it was given.
+        limit: u64,
+        /// The time reached (s).
+        reached: f64,
+    },
     /// The integrator failed.
     #[error("integration failed: {0}")]
     Integration(#[from] OdeError),
 }
+
+/// Most attempted integrator steps in one call of the integrator, whatever the budget of
+/// the step ([`Options`]' default).
+const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
 
 /// Vehicle parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,7 +143,51 @@ impl VehicleParams {
                 });
             }
         }
+        // Derived quantities: finite parameters can still overflow in the model's
+        // combinations of them (1e308 kg, a stiffness of 1e308 N/rad, ...).
+        let (a, b) = self.state_space();
+        let derived = [
+            ("wheelbase", self.wheelbase()),
+            ("understeer_gradient", self.understeer_gradient()),
+            ("yaw_rate_gain", self.yaw_rate_gain()),
+        ];
+        let entries = a.iter().flatten().chain(b.iter());
+        for (name, value) in derived
+            .into_iter()
+            .chain(entries.map(|&x| ("state-space matrix entry", x)))
+        {
+            if !value.is_finite() {
+                return Err(VehicleError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "derived from the parameters, must be finite (a parameter is outside the model's domain)",
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// Check that the road-wheel angle `delta` (from the steering value `name` = `value`)
+    /// gives a finite front axle force, lateral acceleration and yaw acceleration (steering
+    /// that overflows them is outside the model's domain).
+    pub fn check_steering(
+        &self,
+        name: &'static str,
+        value: f64,
+        delta: f64,
+    ) -> Result<(), VehicleError> {
+        let force = self.cornering_stiffness_front * delta;
+        let accel = force / self.mass;
+        let turn = self.cg_to_front_axle * force / self.yaw_inertia;
+        if [delta, force, accel, turn].iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(VehicleError::InvalidParameter {
+                name,
+                value,
+                reason: "its road-wheel angle gives a non-finite tyre force or acceleration",
+            })
+        }
     }
 
     /// Wheelbase `L = a + b` (m).
@@ -276,6 +343,32 @@ impl Steering {
         if !(self.dwell.is_finite() && self.dwell >= 0.0) {
             return bad("lane_change_dwell", self.dwell, "must be finite and >= 0");
         }
+        let (bps, n) = self.breakpoints();
+        if let Some(&b) = bps[..n].iter().find(|b| !b.is_finite()) {
+            return bad(
+                "steering_start_time",
+                b,
+                "gives a non-finite scenario breakpoint",
+            );
+        }
+        Ok(())
+    }
+
+    /// Check that the scenario can be evaluated from time `t` on: its sine's phase
+    /// `2π f (t − t₀)` (also at the last breakpoint) is finite.
+    pub fn check_time(&self, t: f64) -> Result<(), VehicleError> {
+        let (bps, n) = self.breakpoints();
+        let last = bps[..n].iter().copied().fold(t, f64::max);
+        for x in [t, last] {
+            let phase = std::f64::consts::TAU * self.frequency * (x - self.start_time);
+            if !phase.is_finite() {
+                return Err(VehicleError::InvalidParameter {
+                    name: "startTime",
+                    value: t,
+                    reason: "the scenario's phase 2 pi f (t - t0) overflows from there",
+                });
+            }
+        }
         Ok(())
     }
 
@@ -368,6 +461,15 @@ impl InputRamp {
     pub fn at(&self, t: f64) -> f64 {
         self.value + self.rate * (t - self.since)
     }
+
+    /// The three numbers with their names (for checks of saved states).
+    pub fn named(&self) -> [(&'static str, f64); 3] {
+        [
+            ("steering_input value", self.value),
+            ("steering_input rate", self.rate),
+            ("steering_input since", self.since),
+        ]
+    }
 }
 
 /// The right-hand side on one smooth piece.
@@ -432,6 +534,10 @@ impl Vehicle {
     ) -> Result<Self, VehicleError> {
         params.validate()?;
         steering.validate()?;
+        steering.check_time(t)?;
+        let amplitude = steering.amplitude;
+        let delta = amplitude.abs() / params.steering_ratio;
+        params.check_steering("steering_amplitude", amplitude, delta)?;
         let integrator = Dop853::new(4, options(rtol))?;
         Ok(Vehicle {
             params,
@@ -469,8 +575,22 @@ impl Vehicle {
     /// breakpoints. Returns the breakpoints crossed. On error the vehicle is at the
     /// last accepted time.
     pub fn advance(&mut self, t_end: f64) -> Result<usize, VehicleError> {
+        self.advance_within(t_end, u64::MAX)
+    }
+
+    /// [`advance`](Self::advance) attempting at most `max_internal_steps` integrator steps
+    /// in all (over every piece between breakpoints), so that a step of any size returns
+    /// in bounded time; one that needs more fails with [`VehicleError::WorkLimit`], the
+    /// vehicle at the last accepted time. The count is deterministic (the same on any
+    /// machine).
+    pub fn advance_within(
+        &mut self,
+        t_end: f64,
+        max_internal_steps: u64,
+    ) -> Result<usize, VehicleError> {
         let (bps, nbp) = self.steering.breakpoints();
         let mut crossed = 0;
+        let mut left = max_internal_steps;
         while self.t < t_end {
             let next_bp = bps[..nbp]
                 .iter()
@@ -486,11 +606,28 @@ impl Vehicle {
                 input: self.input,
             };
             let mut t = self.t;
+            let cap = left.min(INTEGRATOR_MAX_STEPS as u64);
+            let exhausted = |reached| VehicleError::WorkLimit {
+                limit: max_internal_steps,
+                reached,
+            };
+            if cap == 0 {
+                return Err(exhausted(t));
+            }
+            self.integrator.set_max_steps(cap as usize);
+            let attempts = |i: &Dop853| (i.stats().steps + i.stats().rejected) as u64;
+            let before = attempts(&self.integrator);
             let result = self
                 .integrator
                 .integrate(&rhs, &mut t, &mut self.x, seg_end);
+            left = left.saturating_sub(attempts(&self.integrator) - before);
             self.t = t;
-            result?;
+            match result {
+                Err(OdeError::TooManySteps { .. }) if cap < INTEGRATOR_MAX_STEPS as u64 => {
+                    return Err(exhausted(t))
+                }
+                r => r?,
+            }
             self.t = seg_end;
             if seg_end < t_end {
                 crossed += 1;
@@ -506,7 +643,10 @@ impl Vehicle {
     }
 
     /// Rebuild from saved numbers (the inverse of reading `params`, `steering`,
-    /// `input`, `t`, `x`, [`rtol`](Self::rtol) and [`step_memory`](Self::step_memory)).
+    /// `input`, `t`, `x`, [`rtol`](Self::rtol) and [`step_memory`](Self::step_memory)),
+    /// refusing any a running vehicle never holds: parameters as [`Vehicle::new`]
+    /// checks them, a non-finite time, state or input, a step memory that is not finite
+    /// and positive.
     pub fn from_parts(
         params: VehicleParams,
         steering: Steering,
@@ -516,6 +656,36 @@ impl Vehicle {
         rtol: f64,
         memory: StepMemory,
     ) -> Result<Self, VehicleError> {
+        let names = ["v_y", "r", "psi", "Y"];
+        let values = [("t", t)]
+            .into_iter()
+            .chain(names.into_iter().zip(x))
+            .chain(input.named());
+        for (name, value) in values {
+            if !value.is_finite() {
+                let reason = "must be finite";
+                return Err(VehicleError::InvalidState {
+                    name,
+                    value,
+                    reason,
+                });
+            }
+        }
+        let positive = [
+            ("h_next", memory.h_next.unwrap_or(1.0)),
+            ("h_prev", memory.h_prev),
+            ("err_prev", memory.err_prev),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value >= 0.0) {
+                let reason = "must be finite and >= 0";
+                return Err(VehicleError::InvalidState {
+                    name,
+                    value,
+                    reason,
+                });
+            }
+        }
         let mut v = Vehicle::new(params, steering, rtol, t)?;
         v.input = input;
         v.x = x;

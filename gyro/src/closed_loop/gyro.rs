@@ -1,7 +1,8 @@
 //! The closed-loop [`Gyro`]: initialization and calibration ([`Gyro::new`], [`Calibrated`]),
 //! inputs and their derivatives, one communication step ([`Gyro::advance`]: the noise-grid
 //! segments, the envelope fidelity's exponential substeps and their adaptive fallback, the
-//! carrier fidelity's integration, roll-back on failure), and the outputs.
+//! carrier fidelity's integration, roll-back on failure; [`Gyro::advance_within`]: the same
+//! with a budget of internal steps), and the outputs.
 
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
@@ -16,11 +17,48 @@ use crate::error::{GyroError, Rule};
 use crate::noise_model::{force_factor, NoiseBank};
 use crate::params::DeviceParams;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
-use solver::ode::{Dop853, Integrator, OdeError, Options, StepMemory, Tolerance};
+use solver::ode::{Dop853, Integrator, OdeError, OdeSystem, Options, StepMemory, Tolerance};
 use std::f64::consts::TAU;
 
 /// Longest exponential substep of the envelope fidelity (s).
 const ENVELOPE_SUBSTEP_MAX: f64 = 1e-3;
+
+/// Most attempted integrator steps in one call of the adaptive integrator, whatever the
+/// budget of the communication step ([`Options`]' default).
+const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
+
+/// The internal steps one communication step may still take: every attempted integrator
+/// step, every exponential substep and every noise-grid segment costs one.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Work {
+    limit: u64,
+    left: u64,
+}
+
+impl Work {
+    pub(super) const UNLIMITED: Work = Work {
+        limit: u64::MAX,
+        left: u64::MAX,
+    };
+
+    /// Spend `n` internal steps at `reached` seconds into the step, or fail if fewer are
+    /// left (`n` may be a count computed in floating point, even an enormous one).
+    fn take(&mut self, n: f64, reached: f64) -> Result<(), GyroError> {
+        if n > self.left as f64 {
+            return Err(self.exhausted(reached));
+        }
+        self.left = self.left.saturating_sub(n as u64);
+        Ok(())
+    }
+
+    #[cold]
+    fn exhausted(&self, reached: f64) -> GyroError {
+        GyroError::WorkLimit {
+            limit: self.limit,
+            reached,
+        }
+    }
+}
 
 /// Values fixed at initialization.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,6 +96,9 @@ pub struct Gyro {
     /// The step's device matrices for the last temperature and setting seen by
     /// [`advance`](Self::advance) (derived data: not serialized, rebuilt on demand).
     pub(super) mech_cache: Option<MechCache>,
+    /// What the current communication step may still spend (not serialized: set at the
+    /// start of every step).
+    pub(super) work: Work,
 }
 
 /// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
@@ -242,6 +283,22 @@ impl Gyro {
         } else {
             None
         };
+        // Finite parameters can still give non-finite derived values (overflow, 0/0).
+        let derived = [
+            ("scale_factor", cal_out.scale_factor),
+            ("omega_lock", cal_out.omega_lock),
+            ("omega_center", cal_out.omega_center),
+            ("pll kp", cal_out.gains.kp),
+            ("pll ki", cal_out.gains.ki),
+            ("drive_amplitude", cal_out.drive_amplitude),
+        ];
+        let states = state.iter().map(|&x| ("initial state", x));
+        let tolerances = scales.iter().map(|&x| ("state scale", x));
+        for (name, value) in derived.into_iter().chain(states).chain(tolerances) {
+            if !value.is_finite() {
+                return Err(GyroError::DerivedNotFinite { name, value });
+            }
+        }
         let n = scales.len();
         let integrator = Dop853::new(
             n,
@@ -266,6 +323,7 @@ impl Gyro {
             exponential: true,
             noise,
             mech_cache: None,
+            work: Work::UNLIMITED,
         })
     }
 
@@ -422,6 +480,20 @@ impl Gyro {
 
     /// Integrate the closed loop over `[t, t + h]`. On error the state is unchanged.
     pub fn advance(&mut self, h: f64) -> Result<(), GyroError> {
+        self.advance_within(h, u64::MAX)
+    }
+
+    /// [`advance`](Self::advance) with a budget: at most `max_internal_steps` internal
+    /// steps (attempted integrator steps, exponential substeps, noise-grid segments) in
+    /// all, so that a step of any size returns in bounded time. A step that needs more
+    /// fails with [`GyroError::WorkLimit`], the state unchanged (at the step's start), as
+    /// on every error. The count is deterministic: the same step from the same state
+    /// takes the same internal steps on any machine.
+    pub fn advance_within(&mut self, h: f64, max_internal_steps: u64) -> Result<(), GyroError> {
+        self.work = Work {
+            limit: max_internal_steps,
+            left: max_internal_steps,
+        };
         GyroError::check_positive("step size", h)?;
         self.inputs.at(&self.d_inputs, h).validate()?;
         self.mech_cache = Some(self.mech_for(&self.inputs)?);
@@ -498,6 +570,7 @@ impl Gyro {
                 (tau0 + hs, hs, true)
             };
             let terms = model.noise_terms(&b.held(), sf);
+            self.work.take(1.0, tau0)?;
             self.segment(model, terms, tau0, tau1, hs, y, saved)?;
             if completes {
                 b.next()?;
@@ -532,11 +605,11 @@ impl Gyro {
                     e: terms.1,
                 };
                 if model.varying_mech || !self.exponential {
-                    self.integrator
-                        .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
+                    self.integrate_counted(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
                     let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
+                    self.work.take(n, tau0)?;
                     let hss = hs / n;
                     for k in 0..n as usize {
                         self.envelope_substep(&sys, tau0 + k as f64 * hss, hss, &mut ye, saved)?;
@@ -550,10 +623,41 @@ impl Gyro {
                     electronics: terms.1,
                     ..*model
                 });
-                self.integrator.integrate(&sys, &mut tau, y, tau1)?;
+                self.integrate_counted(&sys, &mut tau, y, tau1)?;
             }
         }
         Ok(())
+    }
+
+    /// The adaptive integrator over `[τ, τ_end]`, its attempted steps paid from the step's
+    /// budget: a call may attempt what is left of it (up to its own limit), and running out
+    /// of it is [`GyroError::WorkLimit`].
+    fn integrate_counted<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        tau: &mut f64,
+        y: &mut [f64],
+        tau_end: f64,
+    ) -> Result<(), GyroError> {
+        let attempts = |g: &Self| {
+            let s = g.integrator.stats();
+            (s.steps + s.rejected) as u64
+        };
+        let cap = self.work.left.min(INTEGRATOR_MAX_STEPS as u64);
+        if cap == 0 {
+            return Err(self.work.exhausted(*tau));
+        }
+        self.integrator.set_max_steps(cap as usize);
+        let before = attempts(self);
+        let result = self.integrator.integrate(sys, tau, y, tau_end);
+        let used = attempts(self) - before;
+        self.work.left = self.work.left.saturating_sub(used);
+        match result {
+            Err(OdeError::TooManySteps { .. }) if cap < INTEGRATOR_MAX_STEPS as u64 => {
+                Err(self.work.exhausted(*tau))
+            }
+            r => Ok(r?),
+        }
     }
 
     /// One exponential substep `[t₀, t₀ + hs]` of the envelope fidelity (see the module docs),
@@ -567,7 +671,7 @@ impl Gyro {
         hs: f64,
         y: &mut [f64; ENVELOPE_DIM],
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
-    ) -> Result<(), OdeError> {
+    ) -> Result<(), GyroError> {
         let amp_min = 0.5 * self.cal.drive_amplitude;
         let time_varying = sys.m.d_inputs != Inputs::ZERO;
         let locked = Loop::theta(y).abs() < 0.1 && y[idx::DRIVE].hypot(y[idx::DRIVE + 1]) > amp_min;
@@ -581,7 +685,7 @@ impl Gyro {
             Some(y1) => *y = y1,
             None => {
                 let mut tau = t0;
-                self.integrator.integrate(sys, &mut tau, y, t0 + hs)?;
+                self.integrate_counted(sys, &mut tau, y, t0 + hs)?;
             }
         }
         Ok(())

@@ -623,6 +623,14 @@ macro_rules! explicit_integrator {
                 &self.core.opts
             }
 
+            /// Change [`Options::max_steps`] (at least 1) for the following calls, e.g. to
+            /// spend what is left of a caller's budget of steps over several calls; the
+            /// steps a call attempted are the growth of `steps + rejected` in
+            /// [`Integrator::stats`].
+            pub fn set_max_steps(&mut self, max_steps: usize) {
+                self.core.opts.max_steps = max_steps.max(1);
+            }
+
             $(#[$fixed_doc])*
             pub fn fixed_step<S: OdeSystem + ?Sized>(
                 &mut self,
