@@ -1,0 +1,589 @@
+//! The reliability classes of issue 16 on both packaged FMUs, through their C API (raw
+//! function table of `fmi-host`): every `fmi2DoStep` bounded by the work budget
+//! `max_internal_steps`, steps that cannot advance refused; no non-finite Real returned
+//! with OK, the call that would produce one refused; crafted serialized states (a
+//! recomputed checksum) refused with the field named; calls on freed or forged instances
+//! and FMU states refused without reading them.
+//!
+//! Needs `cargo xtask fmu` first (`cargo xtask test` runs it).
+
+#![allow(clippy::unwrap_used)] // tests fail loudly by design
+
+use std::ptr;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use eigengyro_tests::{open, outputs, quiet, vr, Raw};
+use fmi_host::ffi::{
+    Fmi2Component, Fmi2FmuState, Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FALSE, FMI2_OK,
+    FMI2_TRUE,
+};
+use fmi_host::{Fmu, Instance, StatusKind};
+
+const LAST_SUCCESSFUL_TIME: i32 = StatusKind::LastSuccessfulTime as i32;
+
+/// An instance in initialization mode after `fmi2SetupExperiment(startTime = start)`,
+/// with `staged` (whose status may be a refusal) applied.
+fn staged(fmu: &Fmu, start: f64, staged: impl FnOnce(&Instance) -> Fmi2Status) -> Instance {
+    let inst = fmu.instantiate("r", quiet()).unwrap();
+    let (f, c) = (inst.functions(), inst.component_ptr());
+    // SAFETY: the live component; plain values.
+    unsafe {
+        assert_eq!(
+            (f.setup_experiment)(c, FMI2_FALSE, 0.0, start, FMI2_FALSE, 0.0),
+            FMI2_OK
+        );
+        assert_eq!((f.enter_initialization_mode)(c), FMI2_OK);
+    }
+    let s = staged(&inst);
+    assert!(s == FMI2_OK || s == FMI2_ERROR || s == FMI2_DISCARD, "{s}");
+    inst
+}
+
+fn set_int(inst: &Instance, name: &str, v: i32) -> Fmi2Status {
+    let r = vr(inst_fmu(inst), name);
+    // SAFETY: the live component; one value.
+    unsafe { (inst.functions().set_integer)(inst.component_ptr(), &r, 1, &v) }
+}
+
+fn set_bool(inst: &Instance, name: &str, v: bool) -> Fmi2Status {
+    let r = vr(inst_fmu(inst), name);
+    let b = if v { FMI2_TRUE } else { FMI2_FALSE };
+    // SAFETY: the live component; one value.
+    unsafe { (inst.functions().set_boolean)(inst.component_ptr(), &r, 1, &b) }
+}
+
+fn set_real(inst: &Instance, name: &str, v: f64) -> Fmi2Status {
+    inst.raw_set_reals(&[vr(inst_fmu(inst), name)], &[v])
+}
+
+/// The FMU an instance belongs to (the tests open one per model and keep it alive).
+fn inst_fmu(inst: &Instance) -> &'static Fmu {
+    if inst.co_simulation().model_identifier == "EigenGyro" {
+        gyro_fmu()
+    } else {
+        vehicle_fmu()
+    }
+}
+
+fn gyro_fmu() -> &'static Fmu {
+    static FMU: std::sync::OnceLock<Fmu> = std::sync::OnceLock::new();
+    FMU.get_or_init(|| open("EigenGyro"))
+}
+
+fn vehicle_fmu() -> &'static Fmu {
+    static FMU: std::sync::OnceLock<Fmu> = std::sync::OnceLock::new();
+    FMU.get_or_init(|| open("VehicleYaw"))
+}
+
+fn exit(inst: &Instance) -> Fmi2Status {
+    inst.raw_call(|f| f.exit_initialization_mode)
+}
+
+fn last_successful_time(inst: &Instance) -> (Fmi2Status, f64) {
+    let mut t = f64::NAN;
+    // SAFETY: the live component; one output value.
+    let s = unsafe {
+        (inst.functions().get_real_status)(inst.component_ptr(), LAST_SUCCESSFUL_TIME, &mut t)
+    };
+    (s, t)
+}
+
+/// Run `f` on another thread, failing if it takes longer than `limit` (a step that never
+/// returns fails the test instead of hanging it).
+fn within<T: Send + 'static>(limit: Duration, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(limit)
+        .unwrap_or_else(|_| panic!("the call did not return within {limit:?}"))
+}
+
+/// Every Real output either refused or finite (never a non-finite value with OK).
+fn assert_outputs_never_non_finite_with_ok(inst: &Instance, what: &str) {
+    for r in outputs(inst_fmu(inst)) {
+        let (s, v) = inst.raw_get_reals(&[r]);
+        assert!(
+            s != FMI2_OK || v[0].is_finite(),
+            "{what}: output vr {r} = {} with fmi2OK",
+            v[0]
+        );
+    }
+}
+
+/// `fmi2DoStep(0, 1e300)` with no stop time returns fmi2Discard within a second on each
+/// fidelity, with and without noise, and on the vehicle; the time reached is what
+/// `fmi2LastSuccessfulTime` reports and the message names the budget.
+#[test]
+fn huge_steps_return_discard_within_the_work_budget() {
+    type Setup = fn(&Instance);
+    let cases: [(&str, &'static Fmu, Setup); 5] = [
+        ("envelope", gyro_fmu(), |_| {}),
+        ("envelope noise", gyro_fmu(), |i| {
+            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+        }),
+        ("carrier", gyro_fmu(), |i| {
+            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
+        }),
+        ("carrier noise", gyro_fmu(), |i| {
+            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
+            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+        }),
+        ("vehicle", vehicle_fmu(), |_| {}),
+    ];
+    for (what, fmu, setup) in cases {
+        // The whole session on a watchdogged thread (an instance stays on its thread).
+        let (status, elapsed, reached, msgs) = within(Duration::from_secs(20), move || {
+            let inst = staged(fmu, 0.0, |i| {
+                setup(i);
+                FMI2_OK
+            });
+            assert_eq!(exit(&inst), FMI2_OK);
+            let start = Instant::now();
+            let s = inst.raw_step(0.0, 1e300);
+            let elapsed = start.elapsed();
+            (
+                s,
+                elapsed,
+                last_successful_time(&inst),
+                inst.take_messages(),
+            )
+        });
+        eprintln!("{what}: fmi2DoStep(0, 1e300) = {status} after {elapsed:?}");
+        assert_eq!(status, FMI2_DISCARD, "{what}");
+        assert!(elapsed < Duration::from_secs(1), "{what}: {elapsed:?}");
+        let (s, t) = reached;
+        assert_eq!(s, FMI2_OK, "{what}");
+        assert!((0.0..1e300).contains(&t), "{what}: reached {t}");
+        assert!(
+            msgs.iter().any(|m| m.message.contains("internal steps")),
+            "{what}: {msgs:?}"
+        );
+    }
+}
+
+/// A small `max_internal_steps` turns an ordinary step into fmi2Discard; a master that
+/// restores the state saved before it, raises the budget (a tunable parameter) and steps
+/// again gets the step.
+#[test]
+fn an_exhausted_budget_is_recoverable_by_rollback_and_a_larger_budget() {
+    for (fmu, h) in [(gyro_fmu(), 1e-3), (vehicle_fmu(), 2.0)] {
+        let inst = staged(fmu, 0.0, |i| {
+            if std::ptr::eq(fmu, gyro_fmu()) {
+                set_int(i, "fidelity", 2)
+            } else {
+                FMI2_OK
+            }
+        });
+        assert_eq!(exit(&inst), FMI2_OK);
+        let (f, c) = (inst.functions(), inst.component_ptr());
+        let mut saved: Fmi2FmuState = ptr::null_mut();
+        // SAFETY: the live component; `saved` receives a new state, freed below.
+        unsafe {
+            assert_eq!((f.get_fmu_state.unwrap())(c, &mut saved), FMI2_OK);
+        }
+        assert_eq!(set_int(&inst, "max_internal_steps", 3), FMI2_OK);
+        assert_eq!(inst.raw_step(0.0, h), FMI2_DISCARD);
+        let (_, reached) = last_successful_time(&inst);
+        assert!((0.0..h).contains(&reached), "{reached}");
+        // SAFETY: as above.
+        unsafe {
+            assert_eq!((f.set_fmu_state.unwrap())(c, saved), FMI2_OK);
+        }
+        assert_eq!(set_int(&inst, "max_internal_steps", 1_000_000), FMI2_OK);
+        assert_eq!(inst.raw_step(0.0, h), FMI2_OK);
+        assert_eq!(last_successful_time(&inst), (FMI2_OK, h));
+        assert_eq!(set_int(&inst, "max_internal_steps", 0), FMI2_ERROR);
+        // SAFETY: frees the state made above.
+        unsafe {
+            assert_eq!((f.free_fmu_state.unwrap())(c, &mut saved), FMI2_OK);
+        }
+    }
+}
+
+/// A step too small to move the time (`t + h == t`) or whose end overflows is refused,
+/// not reported OK without moving the time.
+#[test]
+fn steps_that_do_not_advance_or_overflow_are_refused() {
+    // (FMU, start time, a first step that advances (0: none), the step to refuse.)
+    for (fmu, start, first, h) in [
+        (gyro_fmu(), 0.0, 1e-3, 5e-324),
+        (vehicle_fmu(), 0.0, 1e-3, 5e-324),
+        (vehicle_fmu(), 1e6, 1e-3, 1e-12),
+        (vehicle_fmu(), 1e300, 0.0, f64::MAX),
+    ] {
+        let inst = staged(fmu, start, |_| FMI2_OK);
+        assert_eq!(
+            exit(&inst),
+            FMI2_OK,
+            "start {start}: {:?}",
+            inst.take_messages()
+        );
+        if first > 0.0 {
+            assert_eq!(inst.raw_step(start, first), FMI2_OK, "start {start}");
+        }
+        let t = start + first;
+        assert_eq!(inst.raw_step(t, h), FMI2_ERROR, "t {t}, h {h}");
+        let msgs = inst.take_messages();
+        assert!(
+            msgs.iter().any(|m| m.message.contains("does not advance")
+                || m.message.contains("not representable")),
+            "{msgs:?}"
+        );
+    }
+}
+
+/// Accepted-looking but extreme parameters and inputs: the call that would make a Real
+/// non-finite (the set, initialization or the step) is refused with a message naming the
+/// cause, and no getter returns a non-finite value with OK.
+#[test]
+fn extreme_values_never_give_non_finite_values_with_ok() {
+    type Case = (&'static str, f64, &'static str);
+    let gyro: [Case; 2] = [
+        (
+            "effective_mass",
+            f64::MIN_POSITIVE,
+            "outside the model's domain",
+        ),
+        ("pll_bandwidth_hz", f64::MAX, "pll"),
+    ];
+    let vehicle: [Case; 8] = [
+        ("steering_input", 1e308, ""),
+        ("steering_input", -1e308, ""),
+        ("mass", 1e308, "understeer_gradient"),
+        ("yaw_inertia", 1e308, ""),
+        ("cornering_stiffness_front", 1e308, ""),
+        ("cornering_stiffness_rear", 1e308, ""),
+        ("steering_amplitude", -1e308, "steering_amplitude"),
+        ("steering_ratio", 1e-308, ""),
+    ];
+    let cases = gyro
+        .iter()
+        .map(|c| (gyro_fmu(), c))
+        .chain(vehicle.iter().map(|c| (vehicle_fmu(), c)));
+    for (fmu, &(name, value, cause)) in cases {
+        let what = format!("{name} = {value:e}");
+        let mut set_status = FMI2_OK;
+        let inst = staged(fmu, 0.0, |i| {
+            set_status = set_real(i, name, value);
+            set_status
+        });
+        let msgs = inst.take_messages();
+        if set_status != FMI2_OK {
+            assert!(
+                msgs.iter().any(|m| m.message.contains(name)),
+                "{what}: {msgs:?}"
+            );
+            continue;
+        }
+        let status = exit(&inst);
+        let msgs = inst.take_messages();
+        if status != FMI2_OK {
+            assert!(
+                msgs.iter().any(|m| m.message.contains(cause)),
+                "{what}: {msgs:?}"
+            );
+            assert_outputs_never_non_finite_with_ok(&inst, &what);
+            continue;
+        }
+        // Initialized: then every step either keeps the outputs finite or is refused.
+        let mut t = 0.0;
+        for _ in 0..300 {
+            assert_outputs_never_non_finite_with_ok(&inst, &what);
+            if inst.raw_step(t, 0.01) != FMI2_OK {
+                break;
+            }
+            t += 0.01;
+        }
+        assert_outputs_never_non_finite_with_ok(&inst, &what);
+    }
+    // An extreme start time: the scenario's phase overflows; refused at initialization.
+    let inst = staged(vehicle_fmu(), 1e308, |_| FMI2_OK);
+    assert_ne!(exit(&inst), FMI2_OK);
+    let msgs = inst.take_messages();
+    assert!(
+        msgs.iter().any(|m| m.message.contains("startTime")),
+        "{msgs:?}"
+    );
+    assert_outputs_never_non_finite_with_ok(&inst, "startTime = 1e308");
+    // An extreme steering input mid-run: refused at the set, the old value kept.
+    let inst = staged(vehicle_fmu(), 0.0, |_| FMI2_OK);
+    assert_eq!(exit(&inst), FMI2_OK);
+    for v in [1e308, -1e308] {
+        assert_ne!(set_real(&inst, "steering_input", v), FMI2_OK, "{v}");
+        assert_outputs_never_non_finite_with_ok(&inst, "steering_input = ±1e308");
+    }
+}
+
+// ---- crafted serialized states ----------------------------------------------------------
+
+/// FNV-1a 64, the checksum of the serialized-state container (written independently of
+/// the FMU layer, from the format its docs give).
+fn fnv1a_64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Offsets into a serialized state: `magic(8) | format(4) | guid length(4) | guid |
+/// model version(4) | payload length(8) | checksum(8) | payload`.
+struct Layout {
+    checksum_at: usize,
+    payload_at: usize,
+}
+
+fn layout(buf: &[u8]) -> Layout {
+    let glen = u32::from_le_bytes(buf[12..16].try_into().unwrap()) as usize;
+    let checksum_at = 16 + glen + 4 + 8;
+    Layout {
+        checksum_at,
+        payload_at: checksum_at + 8,
+    }
+}
+
+/// Recompute the checksum after a change, as a forger would.
+fn reseal(buf: &mut [u8]) {
+    let l = layout(buf);
+    let mut all = buf[..l.checksum_at].to_vec();
+    all.extend_from_slice(&buf[l.payload_at..]);
+    let sum = fnv1a_64(&all);
+    buf[l.checksum_at..l.payload_at].copy_from_slice(&sum.to_le_bytes());
+}
+
+fn serialize(inst: &Instance) -> Vec<u8> {
+    let (f, c) = (inst.functions(), inst.component_ptr());
+    let mut s: Fmi2FmuState = ptr::null_mut();
+    let mut size = 0usize;
+    // SAFETY: the live component; the state is made and freed here; the buffer has the
+    // size the FMU gave.
+    unsafe {
+        assert_eq!((f.get_fmu_state.unwrap())(c, &mut s), FMI2_OK);
+        assert_eq!(
+            (f.serialized_fmu_state_size.unwrap())(c, s, &mut size),
+            FMI2_OK
+        );
+        let mut buf = vec![0u8; size];
+        assert_eq!(
+            (f.serialize_fmu_state.unwrap())(c, s, buf.as_mut_ptr().cast(), size),
+            FMI2_OK
+        );
+        assert_eq!((f.free_fmu_state.unwrap())(c, &mut s), FMI2_OK);
+        buf
+    }
+}
+
+/// `fmi2DeSerializeFMUstate` of `buf` on `inst`: the status and the messages (a state it
+/// made is freed).
+fn deserialize(inst: &Instance, buf: &[u8]) -> (Fmi2Status, String) {
+    let (f, c) = (inst.functions(), inst.component_ptr());
+    let mut s: Fmi2FmuState = ptr::null_mut();
+    // SAFETY: the live component; `buf` has `buf.len()` bytes.
+    let status =
+        unsafe { (f.deserialize_fmu_state.unwrap())(c, buf.as_ptr().cast(), buf.len(), &mut s) };
+    if !s.is_null() {
+        // SAFETY: the state just made.
+        unsafe { (f.free_fmu_state.unwrap())(c, &mut s) };
+    }
+    let text = inst
+        .take_messages()
+        .iter()
+        .map(|m| m.message.clone())
+        .collect::<Vec<_>>()
+        .join(" | ");
+    (status, text)
+}
+
+/// The clock at the start of the payload: `state(1) | time(8) | startTime(8) |
+/// stopTime(1 or 9) | lastSuccessfulTime(8) | terminated(1)`; the model's part follows.
+const TIME_AT: usize = 1;
+
+/// A buffer with a recomputed checksum carrying a NaN time, an FMI state the FMU never
+/// enters, or NaN parameters, inputs and states is refused, naming the field; the good
+/// buffer and the unmodified ones pass.
+#[test]
+fn crafted_serialized_states_are_refused_with_the_field_named() {
+    let nan = f64::NAN.to_le_bytes();
+    for fmu in [gyro_fmu(), vehicle_fmu()] {
+        // One state before initialization (parameters staged), one after some steps.
+        let before = staged(fmu, 0.0, |_| FMI2_OK);
+        let pre = serialize(&before);
+        let running = staged(fmu, 0.0, |_| FMI2_OK);
+        assert_eq!(exit(&running), FMI2_OK);
+        for k in 0..3 {
+            assert_eq!(running.raw_step(k as f64 * 0.01, 0.01), FMI2_OK);
+        }
+        let post = serialize(&running);
+        let target = fmu.instantiate("t", quiet()).unwrap();
+        assert_eq!(deserialize(&target, &pre).0, FMI2_OK);
+        assert_eq!(deserialize(&target, &post).0, FMI2_OK);
+        let p = layout(&post).payload_at;
+        let model_at_pre = layout(&pre).payload_at + 1 + 8 + 8 + 1 + 8 + 1;
+        type Craft = (&'static str, Box<dyn Fn(&mut Vec<u8>)>, &'static str);
+        let crafts: Vec<Craft> = vec![
+            (
+                "NaN time",
+                Box::new(move |b| b[p + TIME_AT..p + TIME_AT + 8].copy_from_slice(&nan)),
+                "time",
+            ),
+            ("stepInProgress", Box::new(move |b| b[p] = 4), "state 4"),
+            ("stepCanceled", Box::new(move |b| b[p] = 6), "state 6"),
+            ("fatal", Box::new(move |b| b[p] = 9), "state 9"),
+            (
+                "instantiated but initialized",
+                Box::new(move |b| b[p] = 1),
+                "initialized",
+            ),
+            (
+                "NaN first parameter before initialization",
+                Box::new(move |b| b[model_at_pre..model_at_pre + 8].copy_from_slice(&nan)),
+                "NaN",
+            ),
+        ];
+        for (what, craft, field) in crafts {
+            let mut b = if what.contains("before initialization") {
+                pre.clone()
+            } else {
+                post.clone()
+            };
+            craft(&mut b);
+            reseal(&mut b);
+            let (s, msg) = deserialize(&target, &b);
+            assert_eq!(s, FMI2_ERROR, "{what}: accepted");
+            assert!(msg.contains(field), "{what}: {msg}");
+            // Error state: a reset brings the target back.
+            assert_eq!(target.raw_call(|f| f.reset), FMI2_OK);
+        }
+    }
+    // The vehicle's own fields: NaN states and input derivatives at the end of the payload
+    // (`… | x: len(8) + 4 f64 | h_next: 1 + 8 | h_prev(8) | err_prev(8)`).
+    let running = staged(vehicle_fmu(), 0.0, |_| FMI2_OK);
+    assert_eq!(exit(&running), FMI2_OK);
+    assert_eq!(running.raw_step(0.0, 1.5), FMI2_OK);
+    let post = serialize(&running);
+    let target = vehicle_fmu().instantiate("t", quiet()).unwrap();
+    let n = post.len();
+    for (what, at) in [("x[0]", n - 57), ("x[3]", n - 33), ("h_prev", n - 16)] {
+        let mut b = post.clone();
+        b[at..at + 8].copy_from_slice(&nan);
+        reseal(&mut b);
+        let (s, msg) = deserialize(&target, &b);
+        assert_eq!(s, FMI2_ERROR, "{what}: accepted");
+        assert!(msg.contains("NaN"), "{what}: {msg}");
+        assert_eq!(target.raw_call(|f| f.reset), FMI2_OK);
+    }
+    // A NaN input derivative of the gyro staged before initialization.
+    let before = staged(gyro_fmu(), 0.0, |i| {
+        let r = vr(gyro_fmu(), "rate");
+        let (order, d) = (1, 0.123_456_789);
+        // SAFETY: the live component; one value each.
+        unsafe { (i.functions().set_real_input_derivatives)(i.component_ptr(), &r, 1, &order, &d) }
+    });
+    let mut b = serialize(&before);
+    let at = b
+        .windows(8)
+        .position(|w| w == 0.123_456_789f64.to_le_bytes())
+        .expect("the staged derivative is in the state");
+    b[at..at + 8].copy_from_slice(&nan);
+    reseal(&mut b);
+    let target = gyro_fmu().instantiate("t", quiet()).unwrap();
+    let (s, msg) = deserialize(&target, &b);
+    assert_eq!(s, FMI2_ERROR, "NaN rate derivative accepted");
+    assert!(msg.contains("derivative"), "{msg}");
+}
+
+// ---- freed and forged pointers ----------------------------------------------------------
+
+extern "C" {
+    /// glibc: the usable size of a block from `malloc`.
+    fn malloc_usable_size(p: *mut std::ffi::c_void) -> usize;
+}
+
+/// A bitwise copy of the heap block at `p`, in memory of its own (never freed here: it
+/// is a forgery, not an object).
+fn forge(p: *mut std::ffi::c_void) -> *mut std::ffi::c_void {
+    // SAFETY: `p` is a live block from the FMU's allocator (the system malloc); it is read
+    // for its usable size into a fresh buffer of the same alignment.
+    unsafe {
+        let n = malloc_usable_size(p);
+        let copy = vec![0u64; n.div_ceil(8)].leak().as_mut_ptr().cast::<u8>();
+        ptr::copy_nonoverlapping(p.cast::<u8>(), copy, n);
+        copy.cast()
+    }
+}
+
+/// A copy of a live component's memory (tag and all) is not an instance, nor is a copy
+/// of an FMU state a state: both are refused without being used. Before the registry, a
+/// call on such a copy (or on freed memory still holding the tag) was served.
+#[test]
+fn forged_instances_and_states_are_refused() {
+    for fmu in [gyro_fmu(), vehicle_fmu()] {
+        let inst = fmu.instantiate("live", quiet()).unwrap();
+        inst.raw_initialize();
+        let (f, c) = (inst.functions(), inst.component_ptr());
+        let fake: Fmi2Component = forge(c);
+        let mut terminated = FMI2_TRUE;
+        // SAFETY: `fake` is readable memory; the FMU must not treat it as an instance.
+        let s =
+            unsafe { (f.get_boolean_status)(fake, StatusKind::Terminated as i32, &mut terminated) };
+        assert_eq!(s, FMI2_ERROR, "a copy of a component was served");
+        // SAFETY: as above; a no-op on a pointer that is not an instance.
+        unsafe { (f.free_instance)(fake) };
+        let mut state: Fmi2FmuState = ptr::null_mut();
+        // SAFETY: the live component; the state is freed below.
+        unsafe {
+            assert_eq!((f.get_fmu_state.unwrap())(c, &mut state), FMI2_OK);
+            let fake_state = forge(state);
+            assert_eq!((f.set_fmu_state.unwrap())(c, fake_state), FMI2_ERROR);
+            assert_eq!(inst.raw_call(|f| f.reset), FMI2_OK);
+            assert_eq!((f.free_fmu_state.unwrap())(c, &mut state), FMI2_OK);
+            assert!(state.is_null());
+        }
+    }
+}
+
+/// A second `fmi2FreeInstance`, any call on a freed instance, a second
+/// `fmi2FreeFMUstate` and a state of another instance are refused cleanly (valgrind sees
+/// no read of freed memory: `tests/valgrind`).
+#[test]
+fn freed_instances_and_states_are_refused_cleanly() {
+    for fmu in [gyro_fmu(), vehicle_fmu()] {
+        let f = *fmu.functions();
+        let a = fmu.instantiate("a", quiet()).unwrap();
+        let b = fmu.instantiate("b", quiet()).unwrap();
+        let (ca, cb) = (a.component_ptr(), b.component_ptr());
+        let mut s: Fmi2FmuState = ptr::null_mut();
+        // SAFETY: live components; `s` is a state of `a`, freed once; then `a` is freed
+        // by hand and only refused calls are made on its pointer. `a` itself is forgotten
+        // (its drop would free the component again — which is what is tested, but the
+        // importer's own bookkeeping need not run on a freed instance).
+        unsafe {
+            assert_eq!((f.get_fmu_state.unwrap())(ca, &mut s), FMI2_OK);
+            let copy = s;
+            assert_eq!(
+                (f.set_fmu_state.unwrap())(cb, s),
+                FMI2_ERROR,
+                "state of another instance"
+            );
+            assert_eq!(b.raw_call(|f| f.reset), FMI2_OK);
+            assert_eq!((f.free_fmu_state.unwrap())(ca, &mut s), FMI2_OK);
+            let mut again = copy;
+            assert_eq!((f.free_fmu_state.unwrap())(ca, &mut again), FMI2_ERROR);
+            assert_eq!(a.raw_call(|f| f.reset), FMI2_OK);
+            // States still open when the instance is freed are freed with it.
+            let mut open_state: Fmi2FmuState = ptr::null_mut();
+            assert_eq!((f.get_fmu_state.unwrap())(ca, &mut open_state), FMI2_OK);
+            (f.free_instance)(ca);
+            (f.free_instance)(ca);
+            assert_eq!((f.reset)(ca), FMI2_ERROR);
+            assert_eq!((f.do_step)(ca, 0.0, 1e-3, FMI2_TRUE), FMI2_ERROR);
+            assert_eq!((f.set_fmu_state.unwrap())(ca, open_state), FMI2_ERROR);
+        }
+        // The importer's drop frees the component once more: refused as well.
+        drop(a);
+        assert_eq!(b.raw_call(|f| f.terminate), FMI2_ERROR); // instantiated: not allowed
+    }
+}
