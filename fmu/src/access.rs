@@ -5,7 +5,10 @@
 //! the state allows its variability ([`StateMask::settable`](crate::state::StateMask::settable)). Reals must be finite and
 //! within `[min, max]`; enumerations must be item values. A call either applies all its
 //! values or none: everything the table can check is checked first, and a setter that
-//! still fails has the values before the call restored.
+//! still fails has the values before the call restored. A refused value is `fmi2Discard`
+//! and leaves the instance in its state, so a master can go on with the old value
+//! ([`FmiError::status`]); an unknown value reference or a variable that cannot be set in
+//! the state is `fmi2Error`.
 
 use model_description::types::Causality;
 
@@ -293,19 +296,18 @@ impl<M: FmuModel> Instance<M> {
             }
             Kind::Enumeration(e) => {
                 if !e.declared_type.contains(x) {
-                    return Err(FmiError::InvalidArgument {
+                    return Err(FmiError::NotAnItem {
                         function: f.name(),
-                        message: format!(
-                            "`{}` = {x} is not an item of {} (items: {})",
-                            v.name,
-                            e.declared_type.name,
-                            e.declared_type
-                                .items
-                                .iter()
-                                .map(|it| format!("{} = {}", it.name, it.value))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
+                        name: v.name,
+                        value: x,
+                        declared_type: e.declared_type.name,
+                        items: e
+                            .declared_type
+                            .items
+                            .iter()
+                            .map(|it| format!("{} = {}", it.name, it.value))
+                            .collect::<Vec<_>>()
+                            .join(", "),
                     });
                 }
                 Ok(e.set.map(|set| (set, e.get)))

@@ -117,6 +117,22 @@ pub fn documentation_page<M: FmuModel>(table: &VariableTable<M>) -> String {
          directional derivatives, no asynchronous steps</li>\n</ul>",
         if table.can_interpolate_inputs() { "yes" } else { "no" }
     );
+    w.push_str(
+        "<h2>Refused values and errors</h2>\n<ul>\n<li>A value that <code>fmi2SetReal</code>, \
+         <code>fmi2SetInteger</code>, <code>fmi2SetBoolean</code> or <code>fmi2SetString</code> refuses \
+         (not finite, outside the variable's range, not an item of its enumeration, rejected by the model) \
+         returns <code>fmi2Discard</code> with a message naming the variable, the value and the rule. \
+         Nothing of that call is applied (the old values stay) and the instance stays in its state: every \
+         call allowed before it is still allowed (other values, the getters, <code>fmi2DoStep</code>, the \
+         FMU-state functions, <code>fmi2Terminate</code>, <code>fmi2Reset</code>).</li>\n<li>A tolerance \
+         of <code>fmi2SetupExperiment</code> outside the supported range is clamped into it, and a NaN \
+         tolerance ignored, with <code>fmi2Warning</code>.</li>\n<li>A step the model cannot finish within \
+         its work budget (see the parameters) returns <code>fmi2Discard</code>; \
+         <code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> gives the time reached.</li>\n<li>A call \
+         in a state that does not allow it, an unknown value reference or a bad argument returns \
+         <code>fmi2Error</code>; then only the getters, the FMU-state functions (to roll back), \
+         <code>fmi2Reset</code> and <code>fmi2FreeInstance</code> are allowed.</li>\n</ul>\n",
+    );
     let de = info.default_experiment;
     let outputs: Vec<String> = table
         .variables()

@@ -81,6 +81,20 @@ pub enum FmiError {
         /// Upper bound (formatted).
         max: String,
     },
+    /// An Integer that is not an item of the variable's enumeration type.
+    #[error("{function}: `{name}` = {value} is not an item of {declared_type} (items: {items})")]
+    NotAnItem {
+        /// Function.
+        function: &'static str,
+        /// Variable.
+        name: &'static str,
+        /// The value sent.
+        value: i32,
+        /// The enumeration type.
+        declared_type: &'static str,
+        /// Its items, `name = value`, comma-separated.
+        items: String,
+    },
     /// An invalid argument.
     #[error("{function}: {message}")]
     InvalidArgument {
@@ -132,13 +146,41 @@ pub enum FmiError {
 
 impl FmiError {
     /// The status the error is reported with.
+    ///
+    /// A value an `fmi2Set*` call refuses (not finite, outside its range, not an item,
+    /// rejected by the model's setter) is `fmi2Discard` (FMI 2.0 §2.1.3 allows it for the
+    /// setters of Co-Simulation): nothing of the call was applied and the instance stays in
+    /// its state, so the master may go on with the old value or send another. A discarded
+    /// step and a status the FMU cannot give are `fmi2Discard` as well; everything else
+    /// (a call in the wrong state, an unknown value reference, a bad pointer, ...) is
+    /// `fmi2Error`.
     pub fn status(&self) -> Status {
         match self {
-            FmiError::Model { error, .. } => error.status(),
-            FmiError::StatusUnavailable { .. } => Status::Discard,
+            FmiError::Model { function, error } => match error {
+                ModelError::InvalidValue { .. } if refuses_values(function) => Status::Discard,
+                ModelError::InvalidValue { .. } => Status::Error,
+                _ => error.status(),
+            },
+            FmiError::NonFinite { function, .. } if refuses_values(function) => Status::Discard,
+            FmiError::OutOfRange { .. }
+            | FmiError::NotAnItem { .. }
+            | FmiError::StatusUnavailable { .. } => Status::Discard,
             _ => Status::Error,
         }
     }
+}
+
+/// Whether the function named `function` is an `fmi2Set*` of variable values (the calls
+/// whose refused values are `fmi2Discard`, see [`FmiError::status`]).
+fn refuses_values(function: &str) -> bool {
+    [
+        Function::SetReal,
+        Function::SetInteger,
+        Function::SetBoolean,
+        Function::SetString,
+    ]
+    .iter()
+    .any(|f| f.name() == function)
 }
 
 /// Why `fmi2DeSerializeFMUstate` refused a buffer (the checks of

@@ -135,11 +135,9 @@ impl<M: FmuModel> Instance<M> {
         if let Some(loc) = resource_location {
             match resource_path(loc) {
                 Ok(p) => inst.resource_dir = Some(p),
-                Err(why) => inst.messages.push(LogMessage {
-                    status: Status::Warning,
-                    category: "logStatusWarning",
-                    text: format!("fmi2Instantiate: resource location `{loc}` ignored: {why}"),
-                }),
+                Err(why) => inst.warn(format!(
+                    "fmi2Instantiate: resource location `{loc}` ignored: {why}"
+                )),
             }
         }
         inst.log_call(|| format!("fmi2Instantiate(instanceName = \"{name}\", GUID = {guid})"));
@@ -237,7 +235,8 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Record a failure: queue its message, move to `Error` (or `StepFailed` for a
-    /// discarded step), and return its status.
+    /// discarded step; a value a setter refused leaves the state as it was), and return
+    /// its status.
     #[cold]
     #[inline(never)]
     pub fn fail(&mut self, e: FmiError) -> Status {
@@ -256,9 +255,15 @@ impl<M: FmuModel> Instance<M> {
         if self.clock.state != FmiState::Fatal {
             match (status, &e) {
                 (Status::Error, _) => self.clock.state = FmiState::Error,
-                (Status::Discard, FmiError::Model { .. }) => {
-                    self.clock.state = FmiState::StepFailed
-                }
+                (
+                    Status::Discard,
+                    FmiError::Model {
+                        error: ModelError::StepFailed { .. },
+                        ..
+                    },
+                ) => self.clock.state = FmiState::StepFailed,
+                // A refused value (`fmi2Discard` from a setter), an unavailable status:
+                // nothing changed, the instance stays where it was.
                 _ => {}
             }
         }
@@ -350,14 +355,6 @@ impl<M: FmuModel> Instance<M> {
         let f = Function::SetupExperiment;
         self.guard(f)?;
         self.log_call(|| format!("fmi2SetupExperiment(tolerance = {tolerance:?}, startTime = {start_time}, stopTime = {stop_time:?})"));
-        if let Some(tol) = tolerance {
-            if !(tol.is_finite() && tol > 0.0) {
-                return Err(FmiError::InvalidArgument {
-                    function: f.name(),
-                    message: format!("tolerance {tol} must be finite and > 0"),
-                });
-            }
-        }
         if !start_time.is_finite() {
             return Err(FmiError::NonFinite {
                 function: f.name(),
@@ -375,6 +372,7 @@ impl<M: FmuModel> Instance<M> {
                 });
             }
         }
+        let tolerance = tolerance.and_then(|tol| self.supported_tolerance(tol));
         self.model
             .setup_experiment(tolerance, start_time, stop_time)
             .map_err(|error| FmiError::Model {
@@ -386,6 +384,40 @@ impl<M: FmuModel> Instance<M> {
         self.clock.last_successful_time = start_time;
         self.clock.stop_time = stop_time;
         Ok(())
+    }
+
+    /// The tolerance of `fmi2SetupExperiment` the model gets: `tol` clamped into
+    /// [`FmuModel::tolerance_range`], or none for NaN (the model's own `rtol` stays); a
+    /// changed or ignored tolerance is a warning (the call returns `fmi2Warning`).
+    fn supported_tolerance(&mut self, tol: f64) -> Option<f64> {
+        let (lo, hi) = M::tolerance_range();
+        let used = (!tol.is_nan()).then(|| tol.clamp(lo, hi));
+        match used {
+            Some(u) if u == tol => {}
+            Some(u) => self.warn(format!(
+                "fmi2SetupExperiment: tolerance {tol:e} is outside the supported range [{lo:e}, {hi:e}]; {u:e} is used"
+            )),
+            None => self.warn(format!(
+                "fmi2SetupExperiment: tolerance {tol} is not a number; ignored (the model's own tolerance is used)"
+            )),
+        }
+        used
+    }
+
+    /// Queue a warning (always forwarded; the call that queued it returns `fmi2Warning`
+    /// if it succeeds).
+    #[cold]
+    fn warn(&mut self, text: String) {
+        self.messages.push(LogMessage {
+            status: Status::Warning,
+            category: "logStatusWarning",
+            text,
+        });
+    }
+
+    /// Whether a warning is queued (see [`warn`](Self::warn)).
+    pub fn has_warning(&self) -> bool {
+        self.messages.iter().any(|m| m.status == Status::Warning)
     }
 
     /// `fmi2EnterInitializationMode`.

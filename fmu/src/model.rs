@@ -182,8 +182,15 @@ pub trait FmuModel: Sized + Send + Clone + 'static {
     /// A model with default values; the layer applies the table's start values next.
     fn new() -> Self;
 
-    /// `fmi2SetupExperiment`: tolerance (when the importer defines one), start and
-    /// optional stop time.
+    /// The relative tolerances the model supports, `[min, max]`: the layer clamps the
+    /// tolerance of `fmi2SetupExperiment` into it (with a warning, `fmi2Warning`) before
+    /// [`setup_experiment`](Self::setup_experiment) sees it.
+    fn tolerance_range() -> (f64, f64) {
+        (f64::MIN_POSITIVE, f64::MAX)
+    }
+
+    /// `fmi2SetupExperiment`: tolerance (when the importer defines one; within
+    /// [`tolerance_range`](Self::tolerance_range)), start and optional stop time.
     fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,

@@ -7,8 +7,13 @@
 //! A call outside its mask, and every other failure that returns `fmi2Error`, moves the
 //! instance to `Error`; from there only getters (diagnostics), FMU-state functions
 //! (roll back), `fmi2Reset` and `fmi2FreeInstance` are allowed. `fmi2Discard` from
-//! `fmi2DoStep` moves it to `StepFailed`. A panic caught at the ABI moves it to `Fatal`,
-//! where only `fmi2FreeInstance` is allowed.
+//! `fmi2DoStep` moves it to `StepFailed`. A value an `fmi2Set*` call refuses (not finite,
+//! out of range, not an item, rejected by the model) is `fmi2Discard` without a change of
+//! state (FMI 2.0 §2.1.3 allows `fmi2Discard` from the Co-Simulation setters): nothing of
+//! the call is applied, the old values stay, and every call allowed before it stays
+//! allowed (more sets, the getters, `fmi2DoStep`, the FMU-state functions,
+//! `fmi2Terminate`, `fmi2Reset`). A panic caught at the ABI moves it to `Fatal`, where
+//! only `fmi2FreeInstance` is allowed.
 
 use std::fmt;
 

@@ -69,10 +69,12 @@ impl Status {
 
 impl ModelError {
     /// `StepFailed` is `fmi2Discard` (the master may retry with a smaller step or roll
-    /// back); everything else is `fmi2Error`.
+    /// back), and so is `InvalidValue` (a setter refused a value and kept the old one; the
+    /// FMI layer reports it as `fmi2Discard` from the `fmi2Set*` calls only); everything
+    /// else is `fmi2Error`.
     pub fn status(&self) -> Status {
         match self {
-            ModelError::StepFailed { .. } => Status::Discard,
+            ModelError::StepFailed { .. } | ModelError::InvalidValue { .. } => Status::Discard,
             _ => Status::Error,
         }
     }

@@ -580,7 +580,7 @@ fn bad_values_are_rejected_and_leave_every_value_unchanged() {
     ));
     assert!(matches!(
         p.set_integer(&[1], &[3]),
-        Err(FmiError::InvalidArgument { .. })
+        Err(FmiError::NotAnItem { value: 3, .. })
     ));
     assert!(matches!(
         p.get_real(&[99], &mut [0.0]),
@@ -779,6 +779,44 @@ fn discarded_step_moves_to_step_failed_with_the_reached_time() {
     assert_eq!(p.state(), FmiState::StepFailed);
     assert_eq!(p.get_real_status(2).unwrap(), 0.5);
     p.terminate().unwrap();
+}
+
+/// A value a setter refuses mid-run is fmi2Discard: the state stays, the old value stays,
+/// stepping goes on. A variable that cannot be set now is still fmi2Error.
+#[test]
+fn refused_values_are_discard_and_leave_the_instance_usable() {
+    let mut p = running();
+    for (vr, x) in [(VR_OFFSET, 13.0), (VR_U, f64::NAN), (VR_U, f64::INFINITY)] {
+        let e = p.set_real(&[vr], &[x]).unwrap_err();
+        assert_eq!(p.fail(e), Status::Discard, "{vr} = {x}");
+        assert_eq!(p.state(), FmiState::StepComplete);
+    }
+    let mut r = [0.0];
+    p.get_real(&[VR_OFFSET], &mut r).unwrap();
+    assert_ne!(r[0], 13.0);
+    p.do_step(0.0, 1.0).unwrap();
+    let e = p.set_real(&[VR_GAIN], &[1.0]).unwrap_err();
+    assert_eq!(
+        p.fail(e),
+        Status::Error,
+        "a fixed parameter after initialization"
+    );
+    assert_eq!(p.state(), FmiState::Error);
+}
+
+/// A tolerance outside the model's range is clamped, a NaN one ignored, each with a
+/// warning and no failure.
+#[test]
+fn unsupported_tolerances_are_clamped_with_a_warning() {
+    for tol in [-1.0, 0.0, f64::NAN] {
+        let mut p = probe();
+        p.setup_experiment(Some(tol), 0.0, None).unwrap();
+        assert!(p.has_warning(), "{tol}");
+        assert!(p.take_messages()[0].text.contains("tolerance"), "{tol}");
+    }
+    let mut p = probe();
+    p.setup_experiment(Some(1e-6), 0.0, None).unwrap();
+    assert!(!p.has_warning());
 }
 
 #[test]

@@ -89,7 +89,8 @@ fn bad_inputs_are_errors_and_the_instance_goes_on() {
     let before = i.get_real_by_name("drive_frequency").unwrap();
     let rate = i.handle("rate").unwrap().value_reference;
     assert!(i.set_real(&[rate], &[f64::NAN]).is_err());
-    // After an error the instance is in the error state: reset brings it back.
+    // A refused value is fmi2Discard: the old value stays and the instance steps on.
+    i.do_step(1e-3, 1e-3, false).unwrap();
     i.reset().unwrap();
     i.setup_experiment(None, 0.0, None).unwrap();
     i.enter_initialization_mode().unwrap();

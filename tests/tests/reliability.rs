@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use eigengyro_tests::{open, outputs, quiet, vr, Raw};
 use fmi_host::ffi::{
     Fmi2Component, Fmi2FmuState, Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FALSE, FMI2_OK,
-    FMI2_TRUE,
+    FMI2_TRUE, FMI2_WARNING,
 };
 use fmi_host::{Fmu, Instance, StatusKind};
 
@@ -194,10 +194,84 @@ fn an_exhausted_budget_is_recoverable_by_rollback_and_a_larger_budget() {
         assert_eq!(set_int(&inst, "max_internal_steps", 1_000_000), FMI2_OK);
         assert_eq!(inst.raw_step(0.0, h), FMI2_OK);
         assert_eq!(last_successful_time(&inst), (FMI2_OK, h));
-        assert_eq!(set_int(&inst, "max_internal_steps", 0), FMI2_ERROR);
+        assert_eq!(set_int(&inst, "max_internal_steps", 0), FMI2_DISCARD);
         // SAFETY: frees the state made above.
         unsafe {
             assert_eq!((f.free_fmu_state.unwrap())(c, &mut saved), FMI2_OK);
+        }
+    }
+}
+
+/// A value out of range sent mid-run is refused with fmi2Discard (not fmi2Error): the
+/// message names it, the old value stays, and the run goes on without a rollback.
+#[test]
+fn out_of_range_values_mid_run_are_discarded_and_the_run_goes_on() {
+    let reals = [
+        (gyro_fmu(), "rate", 1e308, 1e-3),
+        (gyro_fmu(), "rate", f64::NAN, 1e-3),
+        (gyro_fmu(), "rate", f64::NEG_INFINITY, 1e-3),
+        (vehicle_fmu(), "steering_input", 1e308, 0.01),
+        (vehicle_fmu(), "steering_input", -1e308, 0.01),
+        (vehicle_fmu(), "steering_input", f64::INFINITY, 0.01),
+    ];
+    for (fmu, name, bad, h) in reals {
+        let what = format!("{name} = {bad:e}");
+        let inst = staged(fmu, 0.0, |_| FMI2_OK);
+        assert_eq!(exit(&inst), FMI2_OK);
+        assert_eq!(inst.raw_step(0.0, h), FMI2_OK);
+        let r = [vr(fmu, name)];
+        let before = inst.raw_get_reals(&r);
+        assert_eq!(set_real(&inst, name, bad), FMI2_DISCARD, "{what}");
+        let msgs = inst.take_messages();
+        assert!(
+            msgs.iter().any(|m| m.message.contains(name)),
+            "{what}: {msgs:?}"
+        );
+        assert_eq!(
+            inst.raw_get_reals(&r),
+            before,
+            "{what}: the old value stays"
+        );
+        assert_eq!(inst.raw_step(h, h), FMI2_OK, "{what}");
+        assert_eq!(set_real(&inst, name, 0.0), FMI2_OK, "{what}");
+        assert_eq!(inst.raw_step(2.0 * h, h), FMI2_OK, "{what}");
+    }
+    for fmu in [gyro_fmu(), vehicle_fmu()] {
+        let inst = staged(fmu, 0.0, |_| FMI2_OK);
+        assert_eq!(exit(&inst), FMI2_OK);
+        assert_eq!(set_int(&inst, "max_internal_steps", -5), FMI2_DISCARD);
+        assert_eq!(inst.raw_step(0.0, 1e-3), FMI2_OK);
+    }
+}
+
+/// A tolerance of `fmi2SetupExperiment` outside the supported range is clamped into it (a
+/// NaN one ignored) with fmi2Warning and a message; initialization then succeeds with the
+/// clamped `rtol`.
+#[test]
+fn an_unsupported_tolerance_is_clamped_with_a_warning() {
+    for fmu in [gyro_fmu(), vehicle_fmu()] {
+        for (tol, used) in [
+            (1.0, 1e-2),
+            (1e-300, 1e-14),
+            (-1.0, 1e-14),
+            (f64::NAN, 1e-8),
+        ] {
+            let inst = fmu.instantiate("tol", quiet()).unwrap();
+            let (f, c) = (inst.functions(), inst.component_ptr());
+            // SAFETY: the live component; plain values.
+            let s = unsafe { (f.setup_experiment)(c, FMI2_TRUE, tol, 0.0, FMI2_FALSE, 0.0) };
+            assert_eq!(s, FMI2_WARNING, "tolerance {tol}");
+            let msgs = inst.take_messages();
+            assert!(
+                msgs.iter().any(|m| m.message.contains("tolerance")),
+                "{tol}: {msgs:?}"
+            );
+            assert_eq!(inst.raw_call(|f| f.enter_initialization_mode), FMI2_OK);
+            assert_eq!(exit(&inst), FMI2_OK, "tolerance {tol}");
+            assert_eq!(
+                inst.raw_get_reals(&[vr(fmu, "rtol")]),
+                (FMI2_OK, vec![used])
+            );
         }
     }
 }

@@ -315,10 +315,15 @@ fn get_and_set_check_types_value_references_and_arrays() {
             Box::new(|c| unsafe { (f.set_real)(c, &0, 1, ptr::null()) }),
         ),
         (
-            "enumeration value not an item",
+            "enumeration value not an item (refused: fmi2Discard)",
             Box::new(move |c| unsafe { (f.set_integer)(c, &scenario, 1, &7) }),
         ),
     ] {
+        let expected = if what.contains("fmi2Discard") {
+            FMI2_DISCARD
+        } else {
+            FMI2_ERROR
+        };
         let inst = fmu.instantiate("v", quiet()).unwrap();
         let c = inst.component_ptr();
         // SAFETY: live instance.
@@ -329,10 +334,10 @@ fn get_and_set_check_types_value_references_and_arrays() {
             );
             assert_eq!((f.enter_initialization_mode)(c), FMI2_OK);
         }
-        assert_eq!(call(c), FMI2_ERROR, "{what}");
+        assert_eq!(call(c), expected, "{what}");
         let recs = inst.take_messages();
         assert!(
-            !recs.is_empty() && recs[0].status == FMI2_ERROR,
+            !recs.is_empty() && recs[0].status == expected,
             "{what}: {recs:?}"
         );
     }
@@ -360,9 +365,18 @@ fn fixed_parameters_and_outputs_cannot_be_set_after_initialization() {
         inst.raw_set_reals(&[vr(&fmu, "yaw_rate_gain")], &[1.0]),
         FMI2_ERROR
     );
-    // Out-of-domain parameter values are refused before initialization too.
+    // Out-of-domain parameter values are refused before initialization too (a refused
+    // value is fmi2Discard: the instance stays usable).
     let inst = fmu.instantiate("v", quiet()).unwrap();
-    assert_eq!(inst.raw_set_reals(&[speed], &[-1.0]), FMI2_ERROR);
+    assert_eq!(inst.raw_set_reals(&[speed], &[-1.0]), FMI2_DISCARD);
+    inst.raw_initialize();
+    let fresh = fmu.instantiate("v", quiet()).unwrap();
+    fresh.raw_initialize();
+    assert_eq!(
+        inst.raw_get_reals(&[speed]).1,
+        fresh.raw_get_reals(&[speed]).1,
+        "the start value stays"
+    );
 }
 
 #[test]
@@ -388,11 +402,13 @@ fn non_finite_input_is_rejected_and_the_instance_keeps_its_last_good_state() {
     let before = inst.raw_get_reals(&outs).1;
     let input_before = inst.raw_get_reals(&[input]).1;
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        assert_eq!(inst.raw_set_reals(&[input], &[bad]), FMI2_ERROR);
+        assert_eq!(inst.raw_set_reals(&[input], &[bad]), FMI2_DISCARD);
         assert_eq!(inst.raw_get_reals(&outs).1, before);
         assert_eq!(inst.raw_get_reals(&[input]).1, input_before);
     }
-    // Roll back to the saved state and carry on.
+    // Still usable as it is (the refusal was fmi2Discard, not fmi2Error) ...
+    assert_eq!(inst.raw_step(t, 0.01), FMI2_OK);
+    // ... and a roll back to the saved state carries on from there.
     // SAFETY: state from this instance.
     unsafe {
         assert_eq!((f.set_fmu_state.unwrap())(c, saved), FMI2_OK);

@@ -13,6 +13,7 @@ use fmu::{
     DefaultExperiment, EnumItem, EnumType, FmuModel, LogCategoryDef, ModelError, ModelInfo,
     ModelLog, StateReader, StateWriter, UnitDef, Variable,
 };
+use gyro::closed_loop::RTOL_RANGE;
 use gyro::{Config, Fidelity, Gyro, Input, Inputs, Outputs};
 use std::cell::Cell;
 
@@ -446,6 +447,10 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
 
 impl FmuModel for EigenGyro {
     const STATE_VERSION: u32 = 4;
+
+    fn tolerance_range() -> (f64, f64) {
+        (RTOL_RANGE.min, RTOL_RANGE.max)
+    }
 
     fn info() -> &'static ModelInfo {
         &INFO

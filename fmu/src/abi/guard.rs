@@ -156,10 +156,27 @@ pub unsafe fn with_instance<M: FmuModel>(
         Ok(s) => s,
         Err(payload) => panicked(comp, payload),
     };
-    if comp.inst.has_messages() && !flush_caught(comp) {
-        return fmi2Status::fmi2Fatal;
+    if comp.inst.has_messages() {
+        return with_messages(comp, status);
     }
     status.into()
+}
+
+/// The end of a call that queued messages: a call that succeeded with a warning is
+/// `fmi2Warning`; the messages go to the logger (`fmi2Fatal` if that panicked).
+#[cold]
+#[inline(never)]
+fn with_messages<M: FmuModel>(comp: &mut Component<M>, status: Status) -> fmi2Status {
+    let status = if status == Status::Ok && comp.inst.has_warning() {
+        Status::Warning
+    } else {
+        status
+    };
+    if flush_caught(comp) {
+        status.into()
+    } else {
+        fmi2Status::fmi2Fatal
+    }
 }
 
 /// A panic caught at the boundary: the instance becomes `Fatal`, with the panic's text.

@@ -211,11 +211,15 @@ param_setter!(
     |v| v >= 0.0,
     "must be >= 0"
 );
+/// The relative tolerances the integrator accepts (`rtol`, and the importer's tolerance,
+/// which is clamped into them).
+const RTOL_RANGE: (f64, f64) = (1e-14, 1e-2);
+
 param_setter!(
     set_rtol,
     rtol,
     "rtol",
-    |v| (1e-14..=1e-2).contains(&v),
+    |v| (RTOL_RANGE.0..=RTOL_RANGE.1).contains(&v),
     "must be in [1e-14, 1e-2]"
 );
 
@@ -417,8 +421,8 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .parameter(FIXED)
         .set_real(set_rtol)
         .start(1e-8)
-        .min(1e-14)
-        .max(1e-2)
+        .min(RTOL_RANGE.0)
+        .max(RTOL_RANGE.1)
         .description("relative tolerance of the integrator (the importer's tolerance overrides it when given)"),
     V::integer("max_internal_steps", |m| m.max_internal_steps)
         .parameter(Variability::Tunable)
@@ -504,6 +508,10 @@ fn model_error(e: VehicleError) -> ModelError {
 
 impl FmuModel for VehicleYaw {
     const STATE_VERSION: u32 = 2;
+
+    fn tolerance_range() -> (f64, f64) {
+        RTOL_RANGE
+    }
 
     fn info() -> &'static ModelInfo {
         &INFO
