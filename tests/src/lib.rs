@@ -14,6 +14,9 @@
 //! [`fmi_host::Instance::component_ptr`]. [`Raw`] shortens the raw calls the tests
 //! make most.
 
+pub mod fuzz;
+pub mod serialized;
+
 use std::path::{Path, PathBuf};
 
 use fmi_host::ffi::{

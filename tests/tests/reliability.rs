@@ -13,6 +13,7 @@ use std::ptr;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use eigengyro_tests::serialized::{layout, reseal};
 use eigengyro_tests::{open, outputs, quiet, vr, Raw};
 use fmi_host::ffi::{
     Fmi2Component, Fmi2FmuState, Fmi2Status, FMI2_DISCARD, FMI2_ERROR, FMI2_FALSE, FMI2_OK,
@@ -392,42 +393,6 @@ fn extreme_values_never_give_non_finite_values_with_ok() {
 
 // ---- crafted serialized states ----------------------------------------------------------
 
-/// FNV-1a 64, the checksum of the serialized-state container (written independently of
-/// the FMU layer, from the format its docs give).
-fn fnv1a_64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// Offsets into a serialized state: `magic(8) | format(4) | guid length(4) | guid |
-/// model version(4) | payload length(8) | checksum(8) | payload`.
-struct Layout {
-    checksum_at: usize,
-    payload_at: usize,
-}
-
-fn layout(buf: &[u8]) -> Layout {
-    let glen = u32::from_le_bytes(buf[12..16].try_into().unwrap()) as usize;
-    let checksum_at = 16 + glen + 4 + 8;
-    Layout {
-        checksum_at,
-        payload_at: checksum_at + 8,
-    }
-}
-
-/// Recompute the checksum after a change, as a forger would.
-fn reseal(buf: &mut [u8]) {
-    let l = layout(buf);
-    let mut all = buf[..l.checksum_at].to_vec();
-    all.extend_from_slice(&buf[l.payload_at..]);
-    let sum = fnv1a_64(&all);
-    buf[l.checksum_at..l.payload_at].copy_from_slice(&sum.to_le_bytes());
-}
-
 fn serialize(inst: &Instance) -> Vec<u8> {
     let (f, c) = (inst.functions(), inst.component_ptr());
     let mut s: Fmi2FmuState = ptr::null_mut();
@@ -494,8 +459,8 @@ fn crafted_serialized_states_are_refused_with_the_field_named() {
         let target = fmu.instantiate("t", quiet()).unwrap();
         assert_eq!(deserialize(&target, &pre).0, FMI2_OK);
         assert_eq!(deserialize(&target, &post).0, FMI2_OK);
-        let p = layout(&post).payload_at;
-        let model_at_pre = layout(&pre).payload_at + 1 + 8 + 8 + 1 + 8 + 1;
+        let p = layout(&post).unwrap().payload_at;
+        let model_at_pre = layout(&pre).unwrap().payload_at + 1 + 8 + 8 + 1 + 8 + 1;
         type Craft = (&'static str, Box<dyn Fn(&mut Vec<u8>)>, &'static str);
         let crafts: Vec<Craft> = vec![
             (

@@ -18,6 +18,11 @@
 //!   the model's describe binary from its variable table, and the shared library as
 //!   `binaries/linux64/<Id>.so`; then `target/fmu/LaneChange.ssp`, an SSP 1.0 archive
 //!   connecting `VehicleYaw.yaw_rate` to `EigenGyro.rate` ([`ssp`]).
+//! - `fuzz --calls N --seed S [--jobs J]`: the packages as for `fmu`, then the fuzz test
+//!   of issue 16 (`fmu-fuzz` of the tests crate): N seeded random calls through the C API
+//!   of both FMUs in child processes, printing the one-line summary (`calls`, `crashes`,
+//!   `wrong_status`, `non_finite_ok`, `unlogged`, `slowest_call_ms`); fails on any finding
+//!   or a call of a second or more. `cargo xtask test` runs 20,000 calls as a test.
 //! - `report`: the release build of the CLI, then `target/release/eigengyro report --out
 //!   target/report` (the paper-reproduction report: `index.html`, its PNG figures,
 //!   `figures.json`); `--quick` and `--seed N` are passed through.
@@ -36,6 +41,7 @@ fn main() -> ExitCode {
         Some("fmu") => fmu(),
         Some("demo") => demo(&args[1..]),
         Some("report") => report(&args[1..]),
+        Some("fuzz") => fuzz(&args[1..]),
         Some("imports") => match args.get(1) {
             Some(dir) => imports::check(Path::new(dir)),
             None => imports::check(&workspace_root()),
@@ -65,6 +71,8 @@ fn print_help() {
          test    fmt check, import circles, clippy (warnings are errors), package the FMUs,\n          \
                  all Rust tests, then the fmpy tests (a venv under target/venv, fmpy from PyPI)\n  \
          fmu     build and package the FMUs and LaneChange.ssp into target/fmu/\n  \
+         fuzz    package the FMUs, then `--calls N --seed S` random calls through their C API\n          \
+                 (child processes; one summary line, failing on any finding)\n  \
          imports fail on import circles between the modules of any workspace crate\n          \
                  (use trees, crate::/super::/self:: paths; test modules left out);\n          \
                  `imports DIR` checks the workspace at DIR\n  \
@@ -85,6 +93,22 @@ fn workspace_root() -> std::path::PathBuf {
         .parent()
         .map(std::path::Path::to_path_buf)
         .unwrap_or(manifest)
+}
+
+/// `cargo xtask fuzz`: the packages, then `fmu-fuzz` with the given arguments.
+fn fuzz(args: &[String]) -> Result<(), String> {
+    fmu()?;
+    let mut run = vec![
+        "run",
+        "--quiet",
+        "-p",
+        "eigengyro-tests",
+        "--bin",
+        "fmu-fuzz",
+        "--",
+    ];
+    run.extend(args.iter().map(String::as_str));
+    cargo(&run)
 }
 
 fn test() -> Result<(), String> {

@@ -1,0 +1,60 @@
+//! `fmu-fuzz --calls N --seed S [--jobs J] [--max-call-ms M]`: the fuzz test of the
+//! packaged FMUs (see `eigengyro_tests::fuzz`), printing the one-line summary and
+//! failing if it found a crash, a wrong status, a non-finite value with a success, a
+//! failure without a message, or a call of `M` ms or more (default 1000).
+//! `--child --seed S --calls N` is one child process (what a crash report says to replay;
+//! `--stats` adds the statuses each function returned).
+//! The packages come from `cargo xtask fmu` (`$EIGENGYRO_FMU_DIR` overrides where).
+
+use std::process::ExitCode;
+use std::time::Duration;
+
+use eigengyro_tests::fuzz;
+
+fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> Result<T, String> {
+    match args.iter().position(|a| a == name) {
+        None => Ok(default),
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| format!("{name} needs a number")),
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("fmu-fuzz: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<ExitCode, String> {
+    let calls: u64 = arg(args, "--calls", 100_000)?;
+    let seed: u64 = arg(args, "--seed", 1)?;
+    if args.iter().any(|a| a == "--child") {
+        let tally = fuzz::Session::new(seed)?.run(calls);
+        if args.iter().any(|a| a == "--stats") {
+            eprint!("{}", tally.status_table());
+            eprintln!(
+                "slowest: {} {:?} ({})",
+                tally.slowest_call, tally.slowest, tally.slowest_args
+            );
+        }
+        println!("{}", fuzz::result_line(&tally));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let jobs: usize = arg(args, "--jobs", 2)?;
+    let max_call = Duration::from_millis(arg(args, "--max-call-ms", 1000)?);
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
+    let summary = fuzz::run(&exe, calls, seed, jobs);
+    println!("{} seed={seed}", summary.line());
+    Ok(if summary.failed(max_call) {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
+}
