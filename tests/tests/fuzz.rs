@@ -1,7 +1,8 @@
 //! The short run of the fuzz test (issue 16): 20,000 seeded random calls through the C
 //! API of both packaged FMUs (`fmu-fuzz`, one child process per 20,000 calls), with no
 //! crash, no status the standard rules out, no non-finite value with a success, no
-//! failure without a message and no call of a second or more. The long run is
+//! failure without a message and no call of a second or more of processor time (nor ten
+//! of wall time). The long run is
 //! `cargo xtask fuzz --calls N --seed S`.
 //!
 //! Needs `cargo xtask fmu` first (`cargo xtask test` runs it).

@@ -586,7 +586,7 @@ fn forged_instances_and_states_are_refused() {
 
 /// A second `fmi2FreeInstance`, any call on a freed instance, a second
 /// `fmi2FreeFMUstate` and a state of another instance are refused cleanly (valgrind sees
-/// no read of freed memory: `tests/valgrind`).
+/// no read of freed memory: `fmu-session`, `src/bin/fmu-session.rs`).
 #[test]
 fn freed_instances_and_states_are_refused_cleanly() {
     for fmu in [gyro_fmu(), vehicle_fmu()] {

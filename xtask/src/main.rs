@@ -21,8 +21,9 @@
 //! - `fuzz --calls N --seed S [--jobs J]`: the packages as for `fmu`, then the fuzz test
 //!   of issue 16 (`fmu-fuzz` of the tests crate): N seeded random calls through the C API
 //!   of both FMUs in child processes, printing the one-line summary (`calls`, `crashes`,
-//!   `wrong_status`, `non_finite_ok`, `unlogged`, `slowest_call_ms`); fails on any finding
-//!   or a call of a second or more. `cargo xtask test` runs 20,000 calls as a test.
+//!   `wrong_status`, `non_finite_ok`, `unlogged`, `slowest_call_ms` (wall time),
+//!   `slowest_call_cpu_ms`); fails on any finding or a call of a second or more of
+//!   processor time. `cargo xtask test` runs 20,000 calls as a test.
 //! - `report`: the release build of the CLI, then `target/release/eigengyro report --out
 //!   target/report` (the paper-reproduction report: `index.html`, its PNG figures,
 //!   `figures.json`); `--quick` and `--seed N` are passed through.

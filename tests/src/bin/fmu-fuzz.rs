@@ -1,7 +1,10 @@
 //! `fmu-fuzz --calls N --seed S [--jobs J] [--max-call-ms M]`: the fuzz test of the
 //! packaged FMUs (see `eigengyro_tests::fuzz`), printing the one-line summary and
 //! failing if it found a crash, a wrong status, a non-finite value with a success, a
-//! failure without a message, or a call of `M` ms or more (default 1000).
+//! failure without a message, or a call of `M` ms or more of processor time (default
+//! 1000: the bound the default work budget gives; processor time, because on a loaded
+//! machine the wall time of a call also counts the time given to other processes) or of
+//! `--max-wall-ms W` wall time (default 10000, for a call that waits without working).
 //! `--child --seed S --calls N` is one child process (what a crash report says to replay;
 //! `--stats` adds the statuses each function returned).
 //! The packages come from `cargo xtask fmu` (`$EIGENGYRO_FMU_DIR` overrides where).
@@ -48,11 +51,13 @@ fn run(args: &[String]) -> Result<ExitCode, String> {
         return Ok(ExitCode::SUCCESS);
     }
     let jobs: usize = arg(args, "--jobs", 2)?;
-    let max_call = Duration::from_millis(arg(args, "--max-call-ms", 1000)?);
+    let max_cpu = Duration::from_millis(arg(args, "--max-call-ms", 1000)?);
+    let max_wall = Duration::from_millis(arg(args, "--max-wall-ms", 10_000)?);
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
     let summary = fuzz::run(&exe, calls, seed, jobs);
     println!("{} seed={seed}", summary.line());
-    Ok(if summary.failed(max_call) {
+    println!("slowest call: {}", summary.slowest_call);
+    Ok(if summary.failed(max_cpu, max_wall) {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS

@@ -37,13 +37,15 @@ pub fn child_seed(seed: u64, i: u64) -> u64 {
 /// The line a child prints last: its tally.
 pub fn result_line(t: &Tally) -> String {
     format!(
-        "RESULT calls={} wrong_status={} non_finite_ok={} unlogged={} slowest_ns={} slowest={}",
+        "RESULT calls={} wrong_status={} non_finite_ok={} unlogged={} slowest_ns={} slowest={} slowest_cpu_ns={} slowest_args={}",
         t.calls,
         t.wrong_status,
         t.non_finite_ok,
         t.unlogged,
         t.slowest.as_nanos(),
-        t.slowest_call
+        t.slowest_call,
+        t.slowest_cpu.as_nanos(),
+        t.slowest_args
     )
 }
 
@@ -60,10 +62,12 @@ pub struct Summary {
     pub non_finite_ok: u64,
     /// See [`Tally::unlogged`].
     pub unlogged: u64,
-    /// The slowest call.
+    /// The slowest call (wall time).
     pub slowest: Duration,
-    /// Which function that was.
+    /// Which function that was, on what.
     pub slowest_call: String,
+    /// The most processor time of one call.
+    pub slowest_cpu: Duration,
     /// Child processes run.
     pub processes: u64,
 }
@@ -72,49 +76,70 @@ impl Summary {
     /// The one-line summary.
     pub fn line(&self) -> String {
         format!(
-            "fuzz: calls={} crashes={} wrong_status={} non_finite_ok={} unlogged={} slowest_call_ms={:.1} ({}) processes={}",
+            "fuzz: calls={} crashes={} wrong_status={} non_finite_ok={} unlogged={} slowest_call_ms={:.1} slowest_call_cpu_ms={:.1} processes={}",
             self.calls,
             self.crashes,
             self.wrong_status,
             self.non_finite_ok,
             self.unlogged,
             self.slowest.as_secs_f64() * 1e3,
-            self.slowest_call,
+            self.slowest_cpu.as_secs_f64() * 1e3,
             self.processes
         )
     }
 
-    /// Whether anything was found (or a call took `max_call` or longer).
-    pub fn failed(&self, max_call: Duration) -> bool {
+    /// Whether anything was found, or a call took `max_cpu` of processor time or
+    /// `max_wall` of wall time (or more).
+    pub fn failed(&self, max_cpu: Duration, max_wall: Duration) -> bool {
         self.crashes + self.wrong_status + self.non_finite_ok + self.unlogged > 0
-            || self.slowest >= max_call
+            || self.slowest_cpu >= max_cpu
+            || self.slowest >= max_wall
     }
 
+    /// Add a child's `RESULT` line; `false` if it is not one.
     fn add(&mut self, line: &str) -> bool {
-        let mut seen = 0;
-        for field in line.split_whitespace().skip(1) {
+        let (fields, args) = line.split_once(" slowest_args=").unwrap_or((line, ""));
+        let mut calls = None;
+        let (mut wall, mut name) = (Duration::ZERO, "");
+        for field in fields.split_whitespace().skip(1) {
             let Some((k, v)) = field.split_once('=') else {
                 continue;
             };
-            let n = v.parse::<u64>().ok();
-            match (k, n) {
-                ("calls", Some(n)) => self.calls += n,
-                ("wrong_status", Some(n)) => self.wrong_status += n,
-                ("non_finite_ok", Some(n)) => self.non_finite_ok += n,
-                ("unlogged", Some(n)) => self.unlogged += n,
-                ("slowest_ns", Some(n)) => {
-                    let d = Duration::from_nanos(n);
-                    if d > self.slowest {
-                        self.slowest = d;
-                        seen |= 1;
-                    }
+            let n = v.parse::<u64>().unwrap_or(0);
+            match k {
+                "calls" => calls = v.parse::<u64>().ok(),
+                "wrong_status" => self.wrong_status += n,
+                "non_finite_ok" => self.non_finite_ok += n,
+                "unlogged" => self.unlogged += n,
+                "slowest_ns" => wall = Duration::from_nanos(n),
+                "slowest" => name = v,
+                "slowest_cpu_ns" => {
+                    self.slowest_cpu = self.slowest_cpu.max(Duration::from_nanos(n))
                 }
-                ("slowest", _) if seen & 1 == 1 => self.slowest_call = v.to_owned(),
-                _ => continue,
+                _ => {}
             }
-            seen |= 2;
         }
-        seen & 2 == 2
+        if wall > self.slowest {
+            self.slowest = wall;
+            self.slowest_call = format!("{name} {args}");
+        }
+        self.calls += calls.unwrap_or(0);
+        calls.is_some()
+    }
+
+    /// Add another summary's findings.
+    fn merge(&mut self, other: Summary) {
+        self.calls += other.calls;
+        self.crashes += other.crashes;
+        self.wrong_status += other.wrong_status;
+        self.non_finite_ok += other.non_finite_ok;
+        self.unlogged += other.unlogged;
+        self.processes += other.processes;
+        self.slowest_cpu = self.slowest_cpu.max(other.slowest_cpu);
+        if other.slowest > self.slowest {
+            self.slowest = other.slowest;
+            self.slowest_call = other.slowest_call;
+        }
     }
 }
 
@@ -185,19 +210,14 @@ pub fn run(exe: &Path, calls: u64, seed: u64, jobs: usize) -> Summary {
                     break;
                 }
                 let c = CALLS_PER_CHILD.min(calls - i * CALLS_PER_CHILD.min(calls));
-                let mut part = Summary::default();
-                let ok = run_child(exe, child_seed(seed, i), c.max(1), &mut part);
-                let mut t = total.lock().unwrap_or_else(|e| e.into_inner());
-                t.processes += 1;
-                t.crashes += u64::from(!ok);
-                t.calls += part.calls;
-                t.wrong_status += part.wrong_status;
-                t.non_finite_ok += part.non_finite_ok;
-                t.unlogged += part.unlogged;
-                if part.slowest > t.slowest {
-                    t.slowest = part.slowest;
-                    t.slowest_call = part.slowest_call;
+                let mut part = Summary {
+                    processes: 1,
+                    ..Summary::default()
+                };
+                if !run_child(exe, child_seed(seed, i), c.max(1), &mut part) {
+                    part.crashes = 1;
                 }
+                total.lock().unwrap_or_else(|e| e.into_inner()).merge(part);
             });
         }
     });

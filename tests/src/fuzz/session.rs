@@ -44,10 +44,13 @@ pub struct Tally {
     pub non_finite_ok: u64,
     /// Failures the instance reported without a message.
     pub unlogged: u64,
-    /// The slowest call.
+    /// The slowest call (wall time).
     pub slowest: Duration,
     /// Which function that was.
     pub slowest_call: &'static str,
+    /// The most processor time of one call (this thread's: the work the call did,
+    /// without the time a loaded machine gave to other processes).
+    pub slowest_cpu: Duration,
     /// Its arguments and the state it was called in.
     pub slowest_args: String,
     /// The number of the slowest call.
@@ -191,11 +194,26 @@ fn timed<T>(tally: &mut Tally, f: Func, call: impl FnOnce() -> T) -> T {
     timed_named(tally, f.name(), call)
 }
 
+/// This thread's processor time.
+fn thread_cpu() -> Duration {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid clock id and a writable timespec.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    Duration::new(
+        ts.tv_sec.max(0) as u64,
+        ts.tv_nsec.clamp(0, 999_999_999) as u32,
+    )
+}
+
 fn timed_named<T>(tally: &mut Tally, name: &'static str, call: impl FnOnce() -> T) -> T {
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), thread_cpu());
     let r = call();
-    let dt = t0.elapsed();
+    let (dt, dc) = (t0.elapsed(), thread_cpu().saturating_sub(c0));
     tally.calls += 1;
+    tally.slowest_cpu = tally.slowest_cpu.max(dc);
     if dt > tally.slowest {
         tally.slowest = dt;
         tally.slowest_call = name;
