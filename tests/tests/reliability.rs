@@ -534,6 +534,56 @@ fn crafted_serialized_states_are_refused_with_the_field_named() {
     assert!(msg.contains("derivative"), "{msg}");
 }
 
+// ---- FMU states open at fmi2FreeInstance ------------------------------------------------
+
+/// Resident memory of this process (`/proc/self/statm`), in bytes.
+fn rss_bytes() -> usize {
+    let s = std::fs::read_to_string("/proc/self/statm").unwrap();
+    let pages: usize = s.split_whitespace().nth(1).unwrap().parse().unwrap();
+    pages * 4096
+}
+
+/// FMU states still open at `fmi2FreeInstance` are freed with the instance (FMI 2.0
+/// §2.1.5): rounds of an instance that makes `STATES` states and is freed with all of them
+/// open leave the resident memory flat. Before, each state leaked (about 10 KB in
+/// EigenGyro, 2 KB in VehicleYaw), so these rounds grew it by about 60 MB and 12 MB.
+#[test]
+fn fmu_states_open_at_free_instance_are_freed_with_it() {
+    const ROUNDS: usize = 60;
+    const STATES: usize = 100;
+    for (fmu, leak_per_state) in [(gyro_fmu(), 10_000), (vehicle_fmu(), 2_000)] {
+        let round = || {
+            let inst = staged(fmu, 0.0, |_| FMI2_OK);
+            assert_eq!(exit(&inst), FMI2_OK);
+            let (f, c) = (inst.functions(), inst.component_ptr());
+            for _ in 0..STATES {
+                let mut s: Fmi2FmuState = ptr::null_mut();
+                // SAFETY: the live component; a new state, left open on purpose.
+                assert_eq!(unsafe { (f.get_fmu_state.unwrap())(c, &mut s) }, FMI2_OK);
+            }
+            drop(inst); // fmi2FreeInstance with the states open
+        };
+        // Warm up the allocator, then measure.
+        for _ in 0..5 {
+            round();
+        }
+        let before = rss_bytes();
+        for _ in 0..ROUNDS {
+            round();
+        }
+        let grown = rss_bytes().saturating_sub(before);
+        let leaked = ROUNDS * STATES * leak_per_state;
+        let id = &fmu.co_simulation().model_identifier;
+        eprintln!(
+            "{id}: resident memory grew by {grown} bytes over {ROUNDS} rounds (a leak: ~{leaked})"
+        );
+        assert!(
+            grown < leaked / 10,
+            "grew by {grown} bytes; a leak of the states would be ~{leaked}"
+        );
+    }
+}
+
 // ---- freed and forged pointers ----------------------------------------------------------
 
 extern "C" {
