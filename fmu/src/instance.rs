@@ -558,9 +558,19 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Every Real output finite after a step (else the step is refused with the first
-    /// that is not, named).
+    /// that is not, named): the model's own quick check if it has one
+    /// ([`FmuModel::outputs_finite`]), else each output read through the table.
     #[inline]
     fn outputs_finite(&self, f: Function) -> Result<(), FmiError> {
+        if self.model.outputs_finite() == Some(true) {
+            return Ok(());
+        }
+        self.first_non_finite_output(f)
+    }
+
+    /// Each Real output read through the table; the error of the first that is not finite.
+    #[inline(never)]
+    fn first_non_finite_output(&self, f: Function) -> Result<(), FmiError> {
         let vars = self.table.variables();
         for &i in &self.real_outputs {
             if let Kind::Real(r) = &vars[i].kind {

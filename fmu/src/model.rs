@@ -229,6 +229,14 @@ pub trait FmuModel: Sized + Send + Clone + 'static {
         *self = Self::new();
     }
 
+    /// Whether every Real output is finite now, when the model can tell faster than the
+    /// layer reading each output through the table (the layer checks after every step;
+    /// on `None`, the default, or `Some(false)` it reads them one by one and names the
+    /// first that is not finite).
+    fn outputs_finite(&self) -> Option<bool> {
+        None
+    }
+
     /// Whether `exit_initialization` has succeeded (and `reset` not been called since):
     /// a deserialized state must agree with the FMI state saved with it. `None` (the
     /// default) when the model does not tell.

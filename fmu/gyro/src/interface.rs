@@ -533,6 +533,28 @@ impl FmuModel for EigenGyro {
         Some(self.gyro.is_some())
     }
 
+    /// Every Real output is a field of [`Outputs`] (computed once per step and input
+    /// change, as the next get would), so one look at them tells.
+    #[inline]
+    fn outputs_finite(&self) -> Option<bool> {
+        let o = self.outputs();
+        Some(
+            [
+                o.rate_estimate,
+                o.quadrature_estimate,
+                o.i_drive,
+                o.i_sense,
+                o.i_drive_amplitude,
+                o.i_sense_inphase,
+                o.i_sense_quadrature,
+                o.drive_frequency,
+                o.frequency_split,
+            ]
+            .iter()
+            .all(|x| x.is_finite()),
+        )
+    }
+
     fn save_state(&self, w: &mut StateWriter) {
         // The staged configuration (parameters may still change before initialization).
         for p in gyro::config::PARAMETERS {
@@ -636,6 +658,52 @@ fn invalid_input(name: &'static str, v: f64, e: gyro::GyroError) -> ModelError {
 mod tests {
     use super::*;
     use gyro::config::{Kind, Role, PARAMETERS};
+
+    /// The quick output check sees every Real output: each reads a field of `Outputs`
+    /// (all NaN there makes each NaN), and a NaN in any field is caught.
+    #[test]
+    fn the_quick_output_check_covers_every_real_output() {
+        let m = EigenGyro::new();
+        let nan = Outputs {
+            rate_estimate: f64::NAN,
+            quadrature_estimate: f64::NAN,
+            i_drive: f64::NAN,
+            i_sense: f64::NAN,
+            i_drive_amplitude: f64::NAN,
+            i_sense_inphase: f64::NAN,
+            i_sense_quadrature: f64::NAN,
+            drive_frequency: f64::NAN,
+            frequency_split: f64::NAN,
+            pll_locked: false,
+        };
+        m.outputs.set(nan);
+        m.outputs_fresh.set(true);
+        for v in VARIABLES {
+            if let (fmu::types::Causality::Output, fmu::Kind::Real(r)) = (v.causality, &v.kind) {
+                assert!((r.get)(&m).is_nan(), "{} does not read Outputs", v.name);
+            }
+        }
+        let fine = Outputs::default();
+        m.outputs.set(fine);
+        assert_eq!(m.outputs_finite(), Some(true));
+        let fields: [fn(&mut Outputs) -> &mut f64; 9] = [
+            |o| &mut o.rate_estimate,
+            |o| &mut o.quadrature_estimate,
+            |o| &mut o.i_drive,
+            |o| &mut o.i_sense,
+            |o| &mut o.i_drive_amplitude,
+            |o| &mut o.i_sense_inphase,
+            |o| &mut o.i_sense_quadrature,
+            |o| &mut o.drive_frequency,
+            |o| &mut o.frequency_split,
+        ];
+        for field in fields {
+            let mut o = fine;
+            *field(&mut o) = f64::INFINITY;
+            m.outputs.set(o);
+            assert_eq!(m.outputs_finite(), Some(false));
+        }
+    }
 
     /// The FMU table and the library's parameter table name the same things with the same
     /// kinds, and the FMU's start values are the library's defaults.

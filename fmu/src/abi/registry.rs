@@ -56,14 +56,26 @@ fn home(addr: usize) -> usize {
     ((addr as u64 >> 3).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - SLOTS_LOG2)) as usize
 }
 
-/// Whether `addr` is a live instance. Loads only.
+/// Whether `addr` is a live instance. Loads only: the home slot inline (where a live
+/// address almost always is), the rest of the probe sequence out of line.
 #[inline(always)]
 pub(super) fn contains(addr: usize) -> bool {
     if addr <= TOMBSTONE {
         return false;
     }
     let h = home(addr);
-    for i in 0..SLOTS {
+    match REGISTRY.slots[h & MASK].load(Ordering::Acquire) {
+        x if x == addr => true,
+        EMPTY => false,
+        _ => probe(addr, h),
+    }
+}
+
+/// [`contains`] past the home slot `h` of `addr`.
+#[cold]
+#[inline(never)]
+fn probe(addr: usize, h: usize) -> bool {
+    for i in 1..SLOTS {
         match REGISTRY.slots[(h + i) & MASK].load(Ordering::Acquire) {
             x if x == addr => return true,
             EMPTY => return false,
