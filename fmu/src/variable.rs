@@ -540,6 +540,24 @@ impl<M> Variable<M> {
         self
     }
 
+    /// The work budget of one `fmi2DoStep` that every model of this project declares:
+    /// the tunable Integer parameter `max_internal_steps`, at least 1, starting at
+    /// `default`; `get` and `set` read and store it, `description` says what an internal
+    /// step is and where a step that runs out of them stops (it returns `fmi2Discard`).
+    pub const fn max_internal_steps(
+        get: fn(&M) -> i32,
+        set: Setter<M, i32>,
+        default: i32,
+        description: &'static str,
+    ) -> Self {
+        Self::integer("max_internal_steps", get)
+            .parameter(Variability::Tunable)
+            .set_integer(set)
+            .int_range(1, i32::MAX)
+            .start_int(default)
+            .description(description)
+    }
+
     /// Whether the variable is a known that the environment may set (input or
     /// independent parameter, not constant).
     pub fn is_settable_known(&self) -> bool {

@@ -413,18 +413,15 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .description("flicker (1/f) bias of the sense channel as an IEEE 952 bias-instability coefficient (0 = off; default 125 deg/h)"),
     param!("nco_phase_noise", gyro::noise_model::DEFAULT_NCO_PHASE_NOISE, "rad2/Hz", "1/f demodulation phase noise: one-sided phase PSD at 1 Hz offset (0 = off)"),
     param!("noise_sample_rate", gyro::noise_model::DEFAULT_NOISE_SAMPLE_RATE, "Hz", "sampling rate of the white noise sources (the PSD is exact well below it)"),
-    V::integer("max_internal_steps", |m| m.max_internal_steps)
-        .parameter(Variability::Tunable)
-        .set_integer(|m, v| {
-            if v < 1 {
-                return Err(ModelError::invalid("max_internal_steps", v, "must be >= 1"));
-            }
+    V::max_internal_steps(
+        |m| m.max_internal_steps,
+        |m, v| {
             m.max_internal_steps = v;
             Ok(())
-        })
-        .int_range(1, i32::MAX)
-        .start_int(DEFAULT_MAX_INTERNAL_STEPS)
-        .description("most internal steps of one fmi2DoStep (attempted integrator steps, exponential substeps, noise-grid segments); a step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start), so every call returns in bounded time"),
+        },
+        DEFAULT_MAX_INTERNAL_STEPS,
+        "most internal steps of one fmi2DoStep (attempted integrator steps, exponential substeps, noise-grid segments); a step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start), so every call returns in bounded time",
+    ),
     V::real("applied_alpha_in", |m| m.applied().alpha_in)
         .calculated_parameter()
         .depends_on(&["alpha_in", "f0", "split_ppm", "misalignment_deg", "electrode_pair_angle_deg", "auto_align", "alpha_resolution"])

@@ -424,18 +424,15 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .min(RTOL_RANGE.0)
         .max(RTOL_RANGE.1)
         .description("relative tolerance of the integrator (the importer's tolerance overrides it when given)"),
-    V::integer("max_internal_steps", |m| m.max_internal_steps)
-        .parameter(Variability::Tunable)
-        .set_integer(|m, v| {
-            if v < 1 {
-                return Err(ModelError::invalid("max_internal_steps", v, "must be >= 1"));
-            }
+    V::max_internal_steps(
+        |m| m.max_internal_steps,
+        |m, v| {
             m.max_internal_steps = v;
             Ok(())
-        })
-        .int_range(1, i32::MAX)
-        .start_int(DEFAULT_MAX_INTERNAL_STEPS)
-        .description("most internal steps of one fmi2DoStep (attempted integrator steps); a step that needs more returns fmi2Discard at the last accepted internal step (fmi2LastSuccessfulTime), so every call returns in bounded time"),
+        },
+        DEFAULT_MAX_INTERNAL_STEPS,
+        "most internal steps of one fmi2DoStep (attempted integrator steps); a step that needs more returns fmi2Discard at the last accepted internal step (fmi2LastSuccessfulTime), so every call returns in bounded time",
+    ),
     V::real("steering_input", VehicleYaw::steering_input)
         .input()
         .set_real(set_steering_input)
