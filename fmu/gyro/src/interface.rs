@@ -124,8 +124,9 @@ and scaled by <code>tuning_gain</code> is fed back (an added stiffness <code>-g 
 softens); the sense current is demodulated (phase <code>sense_phase_deg</code>), low-pass filtered \
 (2nd-order Butterworth, <code>lpf_cutoff_hz</code>) and divided by the scale factor calibrated at \
 initialization: <code>rate_estimate</code>, <code>quadrature_estimate</code>. With <code>auto_align</code> \
-(default) the closed-form eigenmode coefficients and tuning gain are applied at initialization and the \
-alpha/tuning inputs are ignored (the applied values are the calculated parameters \
+(default) the closed-form eigenmode coefficients and tuning gain are applied at initialization, \
+quantized to <code>alpha_resolution</code> and <code>tuning_gain_resolution</code> and the gain clipped to \
+<code>tuning_gain_limit</code>, and the alpha/tuning inputs are ignored (the applied values are the calculated parameters \
 <code>applied_alpha_in</code>, <code>applied_alpha_out</code>, <code>applied_tuning_gain</code>). With \
 <code>start_locked</code> (default) the gyro starts at its steady operating point. <code>fidelity</code> \
 selects the averaged envelope model (default, fast) or the full 3.15 MHz carrier model.</p>\n<p><code>noise</code> \
@@ -325,6 +326,8 @@ const DEVICE_PARAMS: &[&str] = &[
     "tcf_ppm_per_K",
     "auto_align",
     "alpha_resolution",
+    "tuning_gain_resolution",
+    "tuning_gain_limit",
 ];
 
 const SPLIT_KNOWNS: &[&str] = &["alpha_in", "alpha_out", "tuning_gain", "temperature"];
@@ -415,7 +418,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .description("pickoff/sense-pair coefficient in use (closed form with auto_align)"),
     V::real("applied_tuning_gain", |m| m.applied().tuning_gain)
         .calculated_parameter()
-        .depends_on(&["tuning_gain", "f0", "split_ppm", "misalignment_deg", "electrode_pair_angle_deg", "auto_align", "alpha_resolution"])
+        .depends_on(&["tuning_gain", "f0", "split_ppm", "misalignment_deg", "electrode_pair_angle_deg", "auto_align", "alpha_resolution", "tuning_gain_resolution", "tuning_gain_limit"])
         .description("tuning gain in use (closed form with auto_align)"),
     V::real("scale_factor", |m| m.gyro.as_ref().map_or(0.0, |g| g.calibration().scale_factor))
         .calculated_parameter()
@@ -423,10 +426,13 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .display_unit("nA/(deg/s)")
         .depends_on(DEVICE_PARAMS)
         .description("in-phase sense current per rad/s, calibrated at initialization at the operating point"),
+    // Appended, so that the value references of the variables above stay as they were.
+    param!("tuning_gain_resolution", 0.0, "step of the tuning gain that auto_align applies (0 = exact): the closed-form gain is rounded to a multiple of it"),
+    param!("tuning_gain_limit", solver::gyro::calibrate::TUNING_GAIN_MAX, "largest |tuning gain| the interface can apply with auto_align (at most 0.5): the rounded gain is clipped to the largest multiple of the step within it"),
 ];
 
 impl FmuModel for EigenGyro {
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> &'static ModelInfo {
         &INFO

@@ -24,7 +24,7 @@
 //! floating point (≈ 250 dB); a finite `alpha_resolution` gives the figure that a real
 //! potentiometer or DAC of that step achieves.
 
-use super::calibrate::{calibrate_quantized, Calibration};
+use super::calibrate::{calibrate_for, Calibration, Resolution, TUNING_GAIN_MAX};
 use super::device::{DeviceModel, Gyroscope, Resonator, Setting};
 use super::response::demodulate;
 use super::GyroError;
@@ -46,6 +46,10 @@ pub struct Conditions {
     pub sense_phase_deg: f64,
     /// Step of the eigenmode coefficients (`0` = exact), as the paper's potentiometers.
     pub alpha_resolution: f64,
+    /// Step of the applied tuning gain (`0` = exact).
+    pub tuning_gain_resolution: f64,
+    /// Largest applicable `|tuning gain|`.
+    pub tuning_gain_limit: f64,
 }
 
 impl Default for Conditions {
@@ -55,6 +59,8 @@ impl Default for Conditions {
             temperature: super::params::T_REF,
             sense_phase_deg: 0.0,
             alpha_resolution: 0.0,
+            tuning_gain_resolution: 0.0,
+            tuning_gain_limit: TUNING_GAIN_MAX,
         }
     }
 }
@@ -76,7 +82,16 @@ impl Conditions {
                 "must be finite",
             ));
         }
-        Ok(())
+        self.resolution().validate()
+    }
+
+    /// What the interface applies: coefficient step, tuning-gain step and range.
+    pub fn resolution(&self) -> Resolution {
+        Resolution {
+            alpha: self.alpha_resolution,
+            tuning_gain: self.tuning_gain_resolution,
+            tuning_gain_limit: self.tuning_gain_limit,
+        }
     }
 }
 
@@ -261,11 +276,26 @@ pub struct Figures {
     pub in_phase_error_dps: f64,
 }
 
-/// Compute every [`Figures`] entry for a gyroscope under `c`.
+/// Compute every [`Figures`] entry for a gyroscope under `c`, calibrated as the interface
+/// of `c` applies it ([`calibrate_for`]).
 pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
     c.validate()?;
     let model = gyro.model(c.temperature)?;
-    let cal = calibrate_quantized(&model, c.alpha_resolution)?;
+    let cal = calibrate_for(&model, &c.resolution())?;
+    analyze_calibrated(gyro, &model, &cal, c)
+}
+
+/// Every [`Figures`] entry of `model` (the gyroscope `gyro` at `c.temperature`) operated at
+/// the calibration `cal` (from [`calibrate_for`], or any setting completed by
+/// [`calibration_at`](super::calibrate::calibration_at)): its coefficients and tuning gain
+/// are the "best" ones the figures report.
+pub fn analyze_calibrated(
+    gyro: &Gyroscope,
+    model: &DeviceModel,
+    cal: &Calibration,
+    c: &Conditions,
+) -> Result<Figures, GyroError> {
+    c.validate()?;
     let modes = Modes::new(model.mass(), model.stiffness())?;
     let w = modes.omega()?;
     let sh = modes.shapes();
@@ -278,15 +308,15 @@ pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
         axis -= 180.0;
     }
 
-    let tuned = OperatingPoint::new(&model, cal.setting, &cal)?;
-    let fabricated = OperatingPoint::new(&model, Setting::FABRICATED, &cal)?;
+    let tuned = OperatingPoint::new(model, cal.setting, cal)?;
+    let fabricated = OperatingPoint::new(model, Setting::FABRICATED, cal)?;
     let eigen_only = OperatingPoint::new(
-        &model,
+        model,
         Setting {
             tuning_gain: 0.0,
             ..cal.setting
         },
-        &cal,
+        cal,
     )?;
     let sf = tuned.scale_factor(c)?;
     let zro_fab = {

@@ -33,6 +33,16 @@
 //!
 //! The split after tuning is then computed again by a modal analysis of the tuned
 //! stiffness (symmetric when `u_in = u_out`, otherwise the general eigenvalues of `M⁻¹K`).
+//!
+//! # What the interface applies
+//! A [`Resolution`] says what the interface can set: `α` in steps of `alpha_resolution`
+//! (rounded before the tuning gain is computed for the rounded `α`), and the tuning gain in
+//! steps of `r = tuning_gain_resolution` within `±L`, `L = tuning_gain_limit`: the closed-form
+//! `g` is rounded to the nearest multiple of `r`, then clipped to the largest applicable
+//! magnitude `L_r = r ⌊L/r⌋` (`L` itself for `r = 0`), so the applied gain is always one the
+//! interface can represent ([`Resolution::tuning_gain`]). The split after tuning is that of the
+//! applied gain. The closed loop's `auto_align` and the population studies both calibrate
+//! through [`calibrate_for`].
 
 use super::device::{DeviceModel, Setting};
 use super::GyroError;
@@ -140,6 +150,65 @@ pub fn quantize(alpha: f64, resolution: f64) -> f64 {
     }
 }
 
+/// The largest `|tuning gain|` the model accepts (the `tuning_gain` input's range, and the
+/// default and largest `tuning_gain_limit`).
+pub const TUNING_GAIN_MAX: f64 = 0.5;
+
+/// What the interface can apply (see "What the interface applies" in the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// Step of the eigenmode coefficients (`0` = exact).
+    pub alpha: f64,
+    /// Step of the tuning gain (`0` = exact).
+    pub tuning_gain: f64,
+    /// Largest applicable `|tuning gain|`.
+    pub tuning_gain_limit: f64,
+}
+
+impl Resolution {
+    /// Exact coefficients and an exact, unlimited tuning gain.
+    pub const EXACT: Resolution = Resolution {
+        alpha: 0.0,
+        tuning_gain: 0.0,
+        tuning_gain_limit: f64::INFINITY,
+    };
+
+    /// Check the values: steps finite and `>= 0`, the limit in `[0, TUNING_GAIN_MAX]` (or
+    /// unlimited, as in [`EXACT`](Self::EXACT)).
+    pub fn validate(&self) -> Result<(), GyroError> {
+        for (name, v) in [
+            ("alpha_resolution", self.alpha),
+            ("tuning_gain_resolution", self.tuning_gain),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(GyroError::parameter(name, v, "must be finite and >= 0"));
+            }
+        }
+        let l = self.tuning_gain_limit;
+        if !(l == f64::INFINITY || (0.0..=TUNING_GAIN_MAX).contains(&l)) {
+            return Err(GyroError::parameter(
+                "tuning_gain_limit",
+                l,
+                "must lie in [0, 0.5] (the tuning_gain input's range)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The tuning gain the interface applies for the wanted `g`: rounded to a multiple of
+    /// the step, then clipped to the largest applicable magnitude `r ⌊L/r⌋` (`L` for an
+    /// exact gain).
+    pub fn tuning_gain(&self, g: f64) -> f64 {
+        let r = self.tuning_gain;
+        let limit = if r > 0.0 && self.tuning_gain_limit.is_finite() {
+            (self.tuning_gain_limit / r).floor() * r
+        } else {
+            self.tuning_gain_limit
+        };
+        quantize(g, r).clamp(-limit, limit)
+    }
+}
+
 /// Closed-form alignment and tuning for a device (see the module docs), with exact
 /// coefficients.
 pub fn calibrate(model: &DeviceModel) -> Result<Calibration, GyroError> {
@@ -152,13 +221,21 @@ pub fn calibrate_quantized(
     model: &DeviceModel,
     alpha_resolution: f64,
 ) -> Result<Calibration, GyroError> {
-    if !(alpha_resolution.is_finite() && alpha_resolution >= 0.0) {
-        return Err(GyroError::parameter(
-            "alpha_resolution",
-            alpha_resolution,
-            "must be finite and >= 0",
-        ));
-    }
+    calibrate_for(
+        model,
+        &Resolution {
+            alpha: alpha_resolution,
+            ..Resolution::EXACT
+        },
+    )
+}
+
+/// Closed-form alignment and tuning as an interface of resolution `r` applies them: `α`
+/// quantized, the tuning gain computed for the quantized `α`, then quantized and clipped
+/// ([`Resolution::tuning_gain`]).
+pub fn calibrate_for(model: &DeviceModel, r: &Resolution) -> Result<Calibration, GyroError> {
+    r.validate()?;
+    let alpha_resolution = r.alpha;
     let modes = Modes::new(model.mass(), model.stiffness())?;
     let (mut d, mut s) = gyroscopic_pair(model, &modes)?;
     let shapes = modes.shapes();
@@ -187,12 +264,26 @@ pub fn calibrate_quantized(
     if gain_den == 0.0 || !gain_den.is_finite() {
         return Err(GyroError::Unreachable { pair: "pickoff" });
     }
-    let tuning_gain = (lam[d] - lam[s]) / gain_den;
+    let tuning_gain = r.tuning_gain((lam[d] - lam[s]) / gain_den);
     let setting = Setting {
         alpha_in,
         alpha_out,
         tuning_gain,
     };
+    calibration_at(model, &modes, (d, s), setting)
+}
+
+/// The [`Calibration`] of `setting` on a device whose modes are `modes` and whose
+/// gyroscopic pair is `(drive, sense)`: the fabricated and tuned frequencies of the pair and
+/// the residual coupling at that setting.
+pub fn calibration_at(
+    model: &DeviceModel,
+    modes: &Modes,
+    (d, s): (usize, usize),
+    setting: Setting,
+) -> Result<Calibration, GyroError> {
+    let (alpha_in, alpha_out) = (setting.alpha_in, setting.alpha_out);
+    let u_in = model.drive_pair().virtual_electrode(alpha_in);
     let fabricated = modes.omega()?;
     let k_tuned = model.tuned_stiffness(&setting);
     let tuned = natural_frequencies(model.mass(), k_tuned.as_ref())?;

@@ -57,7 +57,9 @@
 //! # Initialization
 //! At construction the device is calibrated at the initial inputs: with `auto_align` the
 //! closed-form `α_in`, `α_out`, tuning gain are applied (then the corresponding inputs are
-//! ignored; [`Gyro::applied`] tells what is in use); `α` is quantized to `alpha_resolution`.
+//! ignored; [`Gyro::applied`] tells what is in use); `α` is quantized to `alpha_resolution`,
+//! the tuning gain to `tuning_gain_resolution` and clipped to `tuning_gain_limit`
+//! ([`calibrate_for`](super::calibrate::calibrate_for), as the population studies calibrate).
 //! The scale factor is computed at that operating point ([`OperatingPoint`]) and the drive
 //! resonance found. With `start_locked` the state starts at the steady operating point: the
 //! mechanical phasor of the frequency response, the filters at their DC values, the PI
@@ -69,7 +71,7 @@
 //! (bad input, integration error) leaves the state exactly as it was.
 
 use super::analysis::{Conditions, OperatingPoint};
-use super::calibrate::{calibrate_quantized, quantize};
+use super::calibrate::{calibrate_for, quantize, TUNING_GAIN_MAX};
 use super::device::{Eq2, Gyroscope, Setting};
 use super::electrodes::{planar_virtual, sense_direction};
 use super::electronics::{idx, nco_sin_cos, Electronics, Loop, PllGains};
@@ -232,7 +234,7 @@ pub const INPUT_RANGES: [(&str, f64, f64); 6] = [
     ("rate", -1000.0, 1000.0),
     ("alpha_in", -1000.0, 1000.0),
     ("alpha_out", -1000.0, 1000.0),
-    ("tuning_gain", -0.5, 0.5),
+    ("tuning_gain", -TUNING_GAIN_MAX, TUNING_GAIN_MAX),
     ("temperature", 1.0, 1000.0),
     ("drive_voltage", 0.0, 100.0),
 ];
@@ -803,7 +805,7 @@ impl Gyro {
         }
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
-        let cal = calibrate_quantized(&model, el.alpha_resolution)?;
+        let cal = calibrate_for(&model, &el.resolution())?;
         let setting = if el.auto_align {
             cal.setting
         } else {
@@ -819,6 +821,8 @@ impl Gyro {
             temperature: inputs.temperature,
             sense_phase_deg: el.sense_phase_deg,
             alpha_resolution: el.alpha_resolution,
+            tuning_gain_resolution: el.tuning_gain_resolution,
+            tuning_gain_limit: el.tuning_gain_limit,
         };
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
@@ -1431,7 +1435,11 @@ impl Gyro {
         w.f64s(&[e.pll_bandwidth_hz, e.lpf_cutoff_hz, e.sense_phase_deg]);
         w.u8(u8::from(e.start_locked));
         w.u8(u8::from(e.auto_align));
-        w.f64(e.alpha_resolution);
+        w.f64s(&[
+            e.alpha_resolution,
+            e.tuning_gain_resolution,
+            e.tuning_gain_limit,
+        ]);
         w.u8(match self.config.fidelity {
             Fidelity::Envelope => 0,
             Fidelity::Carrier => 1,
@@ -1533,6 +1541,8 @@ impl Gyro {
             start_locked: r.bool("start_locked")?,
             auto_align: r.bool("auto_align")?,
             alpha_resolution: f(&mut r, "alpha_resolution")?,
+            tuning_gain_resolution: f(&mut r, "tuning_gain_resolution")?,
+            tuning_gain_limit: f(&mut r, "tuning_gain_limit")?,
         };
         let at = r.offset();
         let fidelity = match r.u8()? {

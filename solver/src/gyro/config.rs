@@ -260,6 +260,20 @@ pub const PARAMETERS: &[Parameter] = &[
         "step of the eigenmode coefficients (0 = exact)",
         gyro.electronics.alpha_resolution
     ),
+    real!(
+        Parameter,
+        "tuning_gain_resolution",
+        "",
+        "step of the applied tuning gain (0 = exact)",
+        gyro.electronics.tuning_gain_resolution
+    ),
+    real!(
+        Parameter,
+        "tuning_gain_limit",
+        "",
+        "largest |tuning gain| the interface can apply (at most 0.5)",
+        gyro.electronics.tuning_gain_limit
+    ),
     Parameter {
         name: "fidelity",
         role: Role::Parameter,
@@ -438,6 +452,8 @@ impl Config {
             temperature: self.inputs.temperature,
             sense_phase_deg: self.gyro.electronics.sense_phase_deg,
             alpha_resolution: self.gyro.electronics.alpha_resolution,
+            tuning_gain_resolution: self.gyro.electronics.tuning_gain_resolution,
+            tuning_gain_limit: self.gyro.electronics.tuning_gain_limit,
         }
     }
 

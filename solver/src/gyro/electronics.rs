@@ -53,6 +53,7 @@
 //! `pll_locked` when `|θ| < 0.1 rad` and the drive amplitude `|I_d + jQ_d|` exceeds half of
 //! its calibrated steady value.
 
+use super::calibrate::{Resolution, TUNING_GAIN_MAX};
 use super::GyroError;
 
 /// Electronics parameters (DESIGN.md section 7 names).
@@ -70,6 +71,11 @@ pub struct Electronics {
     pub auto_align: bool,
     /// Step of the eigenmode coefficients (0 = exact).
     pub alpha_resolution: f64,
+    /// Step of the applied tuning gain (0 = exact).
+    pub tuning_gain_resolution: f64,
+    /// Largest `|tuning gain|` the interface can apply (at most the `tuning_gain` input's
+    /// range, [`TUNING_GAIN_MAX`]).
+    pub tuning_gain_limit: f64,
 }
 
 impl Default for Electronics {
@@ -81,6 +87,8 @@ impl Default for Electronics {
             start_locked: true,
             auto_align: true,
             alpha_resolution: 0.0,
+            tuning_gain_resolution: 0.0,
+            tuning_gain_limit: TUNING_GAIN_MAX,
         }
     }
 }
@@ -111,14 +119,16 @@ impl Electronics {
                 "must be finite",
             ));
         }
-        if !(self.alpha_resolution.is_finite() && self.alpha_resolution >= 0.0) {
-            return Err(GyroError::parameter(
-                "alpha_resolution",
-                self.alpha_resolution,
-                "must be finite and >= 0",
-            ));
+        self.resolution().validate()
+    }
+
+    /// What the interface can apply: coefficient step, tuning-gain step and range.
+    pub fn resolution(&self) -> Resolution {
+        Resolution {
+            alpha: self.alpha_resolution,
+            tuning_gain: self.tuning_gain_resolution,
+            tuning_gain_limit: self.tuning_gain_limit,
         }
-        Ok(())
     }
 }
 
