@@ -5,12 +5,9 @@
 //! paper. The paper's values only appear in the comparison table
 //! ([`super::table`]).
 //!
-//! **Sampling for the Allan deviation.** The gyro is stepped at [`STEP`] = 0.1 ms and each
-//! 1 ms sample of the rate series is the mean of ten outputs (an averaging decimator). Point
-//! samples every 1 ms would alias the 1 kHz output filter's band into low frequencies (the
-//! sense-current part of the ADEV comes out about √2 too high); the block mean is a
-//! low-pass with its first zero at 1 kHz, so the series has the rate's PSD below a few
-//! hundred Hz, which is all the reads use (τ ≥ [`TAU_MIN_READ`]).
+//! **Sampling for the Allan deviation.** Every noisy run is stepped and read as
+//! [`solver::gyro::zero_rate`] says (0.1 ms steps averaged in blocks of ten into a 1 ms
+//! series; the three-term fit over τ ≥ [`TAU_MIN_READ`]), the same as the population studies.
 
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -18,10 +15,11 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use solver::allan::{self, AllanDeviation, AllanOptions, NoiseFit, ReadOptions};
+use solver::allan::{self, AllanDeviation, NoiseFit, ReadOptions};
 use solver::gyro::analysis::{sweep, zro_curve, OperatingPoint, SweepPoint, ZroPoint};
 use solver::gyro::calibrate::{calibrate_quantized, quantize};
 use solver::gyro::noise_model::brownian_rate_psd;
+use solver::gyro::zero_rate;
 use solver::gyro::{
     analyze, Figures, Gyro, GyroConfig, Gyroscope, Input, Inputs, NoiseConfig, Setting,
 };
@@ -29,18 +27,7 @@ use solver::modal::Modes;
 
 use super::ReportError;
 
-/// Integration (communication) step of every noisy run (s).
-pub const STEP: f64 = 1e-4;
-/// Outputs averaged into one sample of the rate series.
-pub const BLOCK: usize = 10;
-/// Sample interval of the rate series (s).
-pub const TAU0: f64 = STEP * BLOCK as f64;
-
-/// Shortest τ used by the ARW and noise-model reads (s). The sense mode's envelope pole
-/// (`τ_c = 2Q/ω₀` = 0.64 ms) and the 1 kHz output filter pull σ below `N/√τ` by a relative
-/// `≈ 1.5 τ_c/τ`: 0.4 % at 0.25 s, well inside the 5 % Brownian tolerance, and above it
-/// nothing but the noise terms shapes the curve.
-pub const TAU_MIN_READ: f64 = 0.25;
+pub use solver::gyro::zero_rate::{from_tau, BLOCK, STEP, TAU0, TAU_MIN_READ};
 
 /// Shortest τ of the phase-noise study's reads (s): there the only term is flicker, which
 /// the output chain leaves untouched from a few time constants (a few ms) on.
@@ -130,20 +117,7 @@ pub fn run_noise(run: &NoiseRun, bar: &ProgressBar) -> Result<NoiseSeries, Repor
             .quadrature_estimate
     };
     let mut g = Gyro::new(run.config.clone(), Inputs::default())?;
-    let n = (run.duration / TAU0).round() as usize;
-    let per_second = (1.0 / TAU0).round() as usize;
-    let mut rate = Vec::with_capacity(n);
-    for k in 0..n {
-        let mut acc = 0.0;
-        for _ in 0..BLOCK {
-            g.advance(STEP)?;
-            acc += g.outputs().rate_estimate;
-        }
-        rate.push(acc / BLOCK as f64);
-        if (k + 1) % per_second == 0 {
-            bar.set_position((k + 1) as u64 / per_second as u64);
-        }
-    }
+    let rate = zero_rate::rate_series(&mut g, run.duration, |s| bar.set_position(s))?;
     bar.set_position(bar.length().unwrap_or(0));
     Ok(NoiseSeries {
         rate,
@@ -192,41 +166,9 @@ pub fn run_parallel(
         .collect()
 }
 
-/// Averaging factors about four per octave from 1 to `samples/2`.
-pub fn factors(samples: usize) -> Vec<usize> {
-    let mut out: Vec<usize> = Vec::new();
-    let mut x = 1.0f64;
-    while (x.round() as usize) <= samples / 2 {
-        let m = x.round() as usize;
-        if out.last() != Some(&m) {
-            out.push(m);
-        }
-        x *= 2f64.powf(0.25);
-    }
-    out
-}
-
 /// Overlapping ADEV of a rate series sampled every [`TAU0`].
 pub fn adev(rate: &[f64]) -> Result<AllanDeviation, ReportError> {
-    Ok(allan::overlapping_adev(
-        rate,
-        TAU0,
-        &factors(rate.len()),
-        &AllanOptions::default(),
-    )?)
-}
-
-/// The curve without its points below `tau_min`.
-pub fn from_tau(ad: &AllanDeviation, tau_min: f64) -> AllanDeviation {
-    AllanDeviation {
-        points: ad
-            .points
-            .iter()
-            .filter(|p| p.tau >= tau_min * (1.0 - 1e-9))
-            .copied()
-            .collect(),
-        ..ad.clone()
-    }
+    Ok(zero_rate::adev(rate)?)
 }
 
 /// Rad/s·√s (ARW) to the one-sided density (deg/h)/√Hz: `√S = √2 N`.
@@ -302,7 +244,7 @@ pub struct AllNoiseRead {
 /// Read ARW and bias instability from the all-noise run.
 pub fn read_all_noise(s: &NoiseSeries, duration_s: f64) -> Result<AllNoiseRead, ReportError> {
     let ad = adev(&s.rate)?;
-    let fit = from_tau(&ad, TAU_MIN_READ).fit_noise_model(ReadOptions::default().line_min_edf)?;
+    let fit = zero_rate::fit(&ad)?;
     let line = ad.angle_random_walk(&ReadOptions::default())?;
     let floor = ad.bias_instability(&ReadOptions::default())?;
     Ok(AllNoiseRead {
@@ -802,17 +744,6 @@ pub fn reduction_at(resolution: f64) -> Result<f64, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn factors_are_increasing_and_bounded() {
-        let f = factors(1000);
-        assert_eq!(f[0], 1);
-        assert!(f.windows(2).all(|w| w[1] > w[0]));
-        assert!(*f.last().unwrap_or(&0) <= 500);
-        // About four per octave once rounding no longer merges them.
-        let big = factors(1 << 20);
-        assert!(big.len() > 70 && big.len() < 82, "{}", big.len());
-    }
 
     #[test]
     fn line_fit_recovers_a_line() {
