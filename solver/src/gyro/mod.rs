@@ -36,6 +36,8 @@
 //! - [`propagator`]: exponential propagation of the envelope fidelity.
 //! - [`crosscheck`]: the two fidelities run side by side on the same scenarios.
 //! - [`config`]: the table of named parameters (the FMU parameter names).
+//! - [`zero_rate`]: zero-rate noise runs and their Allan reads (ARW, bias instability).
+//! - [`population`]: Monte-Carlo studies over fabrication variation (yield).
 
 pub mod analysis;
 pub mod calibrate;
@@ -48,9 +50,11 @@ pub mod electrodes;
 pub mod electronics;
 pub mod noise_model;
 pub mod params;
+pub mod population;
 pub mod propagator;
 pub mod response;
 mod serial;
+pub mod zero_rate;
 
 pub use analysis::{analyze, Figures};
 pub use calibrate::{calibrate, Calibration};
