@@ -14,6 +14,9 @@
 //!   summary of the gyro's error.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
+//! - `eigengyro population SPEC --out DIR [--devices N] [--threads T] [--shard K/M] [--json]
+//!   [--sweep NAME=V1,...]` and `eigengyro population merge DIR... --out DIR`: Monte-Carlo
+//!   yield over fabrication variation (`devices.csv`, `summary.json`, histograms).
 //!
 //! Parameter names for `--set` are the FMU parameter names (DESIGN.md section 7), prefixed
 //! by the instance name (`EigenGyro.split_ppm=50`) where several FMUs take part. Every
@@ -55,6 +58,12 @@ enum Command {
     /// DIR/figures.json. The full report runs two simulated hours in parallel (release build
     /// recommended); --quick shortens every run (tolerances then not claimed).
     Report(commands::report::Args),
+    /// Monte-Carlo yield over fabrication variation: draw each device from a TOML spec,
+    /// calibrate it as the interface would (eigenmode or conventional operation), compute
+    /// every analyze figure (and, with noise_seconds > 0, ARW and bias instability from a
+    /// noisy run), judge it against the criteria; write DIR/devices.csv, DIR/summary.json
+    /// and histograms. `population merge DIR... --out DIR` merges --shard runs.
+    Population(commands::population::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +76,7 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::run(&a),
         Command::Demo(a) => commands::demo::run(&a),
         Command::Report(a) => commands::report::run(&a),
+        Command::Population(a) => commands::population::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 
 use super::{CmdResult, SetArgs};
 use serde_json::json;
+use solver::gyro::population::figures::analysis_entries;
 use solver::gyro::{analyze, Gyroscope};
 
 /// Arguments of `analyze`.
@@ -20,23 +21,12 @@ pub fn run(a: &Args) -> CmdResult {
     let gyro = Gyroscope::new(*cfg.device())?;
     let f = analyze(&gyro, &cfg.conditions())?;
     if a.json {
-        let v = json!({
-            "eigenfrequencies_hz": f.eigenfrequencies_hz,
-            "eigen_axis_deg": f.eigen_axis_deg,
-            "split_ppm": f.split_ppm,
-            "best_alpha_in": f.best_alpha_in,
-            "best_alpha_out": f.best_alpha_out,
-            "tuning_gain_for_match": f.tuning_gain_for_match,
-            "split_after_tuning_ppm": f.split_after_tuning_ppm,
-            "quadrature_reduction_db": f.quadrature_reduction_db,
-            "scale_factor_nA_per_dps": f.scale_factor_na_per_dps,
-            "bandwidth_hz": f.bandwidth_hz,
-            "scale_factor_fabricated_nA_per_dps": f.scale_factor_fabricated_na_per_dps,
-            "mechanical_bandwidth_hz": f.mechanical_bandwidth_hz,
-            "motional_resistance_ohm": f.motional_resistance_ohm,
-            "tcf_ppm_per_K": f.tcf_ppm_per_k,
-            "in_phase_error_dps": f.in_phase_error_dps,
-        });
+        // The scalar keys come from the figure table the population studies share.
+        let mut v = serde_json::Map::new();
+        v.insert("eigenfrequencies_hz".into(), json!(f.eigenfrequencies_hz));
+        for (key, x) in analysis_entries(&f) {
+            v.insert(key.into(), json!(x));
+        }
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         let rows: [(&str, String); 15] = [

@@ -5,6 +5,7 @@ pub mod canvas;
 pub mod crosscheck;
 pub mod demo;
 pub mod plots;
+pub mod population;
 pub mod report;
 pub mod run;
 pub mod simulate;
