@@ -6,7 +6,9 @@
 //!   Arguments after `demo` go to `eigengyro demo` (e.g. `--set EigenGyro.split_ppm=50`).
 //! - `test`: the README's test command — `cargo fmt --check`, `cargo clippy` with warnings
 //!   as errors, then the FMU packages (`fmu`), then every test of the default
-//!   workspace members (the integration tests load the packaged FMUs).
+//!   workspace members (the integration tests load the packaged FMUs), then the Python
+//!   tests: fmpy on the packaged FMUs (`tests/python`) and the `eigengyro` wheel, built by
+//!   maturin in release into the venv (`python/tests`, against the CLI).
 //! - `fmu`: build the FMU crates (release) and write `target/fmu/<Id>.fmu` for each
 //!   entry of [`FMUS`]: `modelDescription.xml` and `documentation/index.html` printed by
 //!   the model's describe binary from its variable table, and the shared library as
@@ -52,7 +54,8 @@ fn print_help() {
                  write target/demo/lane_change.{{csv,png}}; later arguments go to\n          \
                  `eigengyro demo` (see `cargo run -- demo --help`)\n  \
          test    fmt check, clippy (warnings are errors), package the FMUs, all Rust tests,\n          \
-                 then the fmpy tests (a venv under target/venv, fmpy from PyPI)\n  \
+                 then the Python tests (a venv under target/venv from PyPI: fmpy, and the\n          \
+                 eigengyro wheel built by maturin)\n  \
          fmu     build and package the FMUs and LaneChange.ssp into target/fmu/\n  \
          report  the paper-reproduction report (release): target/report/index.html with\n          \
                  PNG figures and figures.json; `--quick` for short runs, `--seed N`"
@@ -82,8 +85,14 @@ fn test() -> Result<(), String> {
     Ok(())
 }
 
-/// The Python packages the fmpy tests need, pinned.
-const PYTHON_REQUIREMENTS: &[&str] = &["fmpy==0.3.32", "pytest==9.0.2"];
+/// The Python packages the fmpy and wheel tests need, pinned.
+const PYTHON_REQUIREMENTS: &[&str] = &[
+    "fmpy==0.3.32",
+    "pytest==9.0.2",
+    "numpy==2.4.6",
+    "maturin==1.16.0",
+    "dask[distributed]==2026.11.0",
+];
 
 /// Run `tests/python` with pytest in a virtual environment under `target/venv`, created and
 /// filled from PyPI on first use (reused while its requirements stamp matches).
@@ -110,15 +119,70 @@ fn python_tests() -> Result<(), String> {
         std::fs::write(&stamp, &wanted)
             .map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
     }
+    python_wheel(&python)?;
     let tests = workspace_root().join("tests").join("python");
     run(Command::new(&python)
         .args(["-m", "pytest", "-q"])
         .arg(&tests)
+        .arg(workspace_root().join("python").join("tests"))
+        .env(
+            "EIGENGYRO_BIN",
+            target_dir().join("debug").join("eigengyro"),
+        )
         .env(
             "EIGENGYRO_FMU",
             target_dir().join("fmu").join("EigenGyro.fmu"),
         )
         .env("EIGENGYRO_SSP", target_dir().join("fmu").join(SSP_NAME)))
+}
+
+/// Build the `eigengyro` wheel (python/) with maturin in release into `target/wheels` and
+/// install it into the venv of `python`. The extension is built in the workspace's target
+/// directory with the release profile, so the library's units are the ones the FMU build
+/// just compiled (only pyo3 and the extension crate itself are new).
+fn python_wheel(python: &Path) -> Result<(), String> {
+    let wheels = target_dir().join("wheels");
+    if wheels.exists() {
+        std::fs::remove_dir_all(&wheels)
+            .map_err(|e| format!("cannot clear {}: {e}", wheels.display()))?;
+    }
+    let started = std::time::Instant::now();
+    run(Command::new(python)
+        .args([
+            "-m",
+            "maturin",
+            "build",
+            "--release",
+            "--quiet",
+            "--manifest-path",
+        ])
+        .arg(workspace_root().join("python").join("Cargo.toml"))
+        .arg("--out")
+        .arg(&wheels)
+        .arg("--interpreter")
+        .arg(python))?;
+    let wheel = std::fs::read_dir(&wheels)
+        .map_err(|e| format!("cannot read {}: {e}", wheels.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "whl"))
+        .ok_or_else(|| format!("maturin wrote no wheel into {}", wheels.display()))?;
+    run(Command::new(python)
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "--no-deps",
+            "--force-reinstall",
+        ])
+        .arg(&wheel))?;
+    eprintln!(
+        "xtask: wheel {} built and installed in {:.1} s",
+        wheel.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 /// Run a command, failing with its command line on a non-zero exit.
