@@ -195,19 +195,36 @@ impl Resonator {
         omega_m: f64,
         phase_rad: f64,
     ) -> Result<c64, GyroError> {
+        let f = self.coriolis_sideband_force(omega)?;
+        self.rate_transfer_for(omega, omega_m, phase_rad, &f)
+    }
+
+    /// The sideband force `F± = −(1/2) jω G X₀` per unit rate amplitude of the drive motion
+    /// `X₀` at `omega` (the part of [`rate_transfer`](Self::rate_transfer) that does not
+    /// depend on `ω_m`).
+    fn coriolis_sideband_force(&self, omega: f64) -> Result<Vec<c64>, GyroError> {
         let x0 = self.response(omega, 0.0)?.displacement;
         let n = self.dim();
-        // F± = −(1/2) jω G X₀ (per unit rate amplitude).
-        let f: Vec<c64> = (0..n)
+        Ok((0..n)
             .map(|i| {
                 let gx = (0..n).fold(c64::new(0.0, 0.0), |acc, j| {
                     acc + x0[j] * self.coriolis[(i, j)]
                 });
                 gx * c64::new(0.0, -0.5 * omega)
             })
-            .collect();
+            .collect())
+    }
+
+    /// [`rate_transfer`](Self::rate_transfer) from its sideband force `f`.
+    fn rate_transfer_for(
+        &self,
+        omega: f64,
+        omega_m: f64,
+        phase_rad: f64,
+        f: &[c64],
+    ) -> Result<c64, GyroError> {
         let side = |w: f64| -> Result<c64, GyroError> {
-            let x = self.solve(w, 0.0, &f)?;
+            let x = self.solve(w, 0.0, f)?;
             Ok(c64::new(0.0, w) * dot_c(&self.sense, &x))
         };
         let s_plus = side(omega + omega_m)?;
@@ -223,9 +240,11 @@ impl Resonator {
         phase_rad: f64,
         omega_m_max: f64,
     ) -> Result<f64, GyroError> {
-        let h0 = self.rate_transfer(omega, 0.0, phase_rad)?.norm();
+        // The drive motion and its sideband force are the same at every ω_m: formed once.
+        let f = self.coriolis_sideband_force(omega)?;
+        let h0 = self.rate_transfer_for(omega, 0.0, phase_rad, &f)?.norm();
         let g = |wm: f64| {
-            self.rate_transfer(omega, wm, phase_rad)
+            self.rate_transfer_for(omega, wm, phase_rad, &f)
                 .map(|h| h.norm() - h0 * std::f64::consts::FRAC_1_SQRT_2)
         };
         // March up on a geometric grid to the first sign change, then bisect.
