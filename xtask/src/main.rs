@@ -107,15 +107,7 @@ fn python_tests() -> Result<(), String> {
         run(Command::new(&sys_python)
             .args(["-m", "venv", "--clear"])
             .arg(&venv))?;
-        run(Command::new(&python)
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "--quiet",
-                "--disable-pip-version-check",
-            ])
-            .args(PYTHON_REQUIREMENTS))?;
+        run(pip_install(&python).args(PYTHON_REQUIREMENTS))?;
         std::fs::write(&stamp, &wanted)
             .map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
     }
@@ -134,6 +126,19 @@ fn python_tests() -> Result<(), String> {
             target_dir().join("fmu").join("EigenGyro.fmu"),
         )
         .env("EIGENGYRO_SSP", target_dir().join("fmu").join(SSP_NAME)))
+}
+
+/// `python -m pip install --quiet --disable-pip-version-check`, to be given what to install.
+fn pip_install(python: &Path) -> Command {
+    let mut cmd = Command::new(python);
+    cmd.args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+    ]);
+    cmd
 }
 
 /// Build the `eigengyro` wheel (python/) with maturin in release into `target/wheels` and
@@ -166,16 +171,8 @@ fn python_wheel(python: &Path) -> Result<(), String> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .find(|p| p.extension().is_some_and(|x| x == "whl"))
         .ok_or_else(|| format!("maturin wrote no wheel into {}", wheels.display()))?;
-    run(Command::new(python)
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--quiet",
-            "--disable-pip-version-check",
-            "--no-deps",
-            "--force-reinstall",
-        ])
+    run(pip_install(python)
+        .args(["--no-deps", "--force-reinstall"])
         .arg(&wheel))?;
     eprintln!(
         "xtask: wheel {} built and installed in {:.1} s",

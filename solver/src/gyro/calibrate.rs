@@ -173,6 +173,16 @@ impl Resolution {
         tuning_gain_limit: f64::INFINITY,
     };
 
+    /// The interface of coefficient step `alpha`, tuning-gain step `tuning_gain` and limit
+    /// `tuning_gain_limit`.
+    pub const fn new(alpha: f64, tuning_gain: f64, tuning_gain_limit: f64) -> Self {
+        Resolution {
+            alpha,
+            tuning_gain,
+            tuning_gain_limit,
+        }
+    }
+
     /// Check the values: steps finite and `>= 0`, the limit in `[0, TUNING_GAIN_MAX]` (or
     /// unlimited, as in [`EXACT`](Self::EXACT)).
     pub fn validate(&self) -> Result<(), GyroError> {

@@ -124,11 +124,11 @@ impl Electronics {
 
     /// What the interface can apply: coefficient step, tuning-gain step and range.
     pub fn resolution(&self) -> Resolution {
-        Resolution {
-            alpha: self.alpha_resolution,
-            tuning_gain: self.tuning_gain_resolution,
-            tuning_gain_limit: self.tuning_gain_limit,
-        }
+        Resolution::new(
+            self.alpha_resolution,
+            self.tuning_gain_resolution,
+            self.tuning_gain_limit,
+        )
     }
 }
 

@@ -93,61 +93,50 @@ impl Distribution {
 
     /// Check the arguments.
     pub fn validate(&self) -> Result<(), DistributionError> {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        match *self {
-            Distribution::Fixed(v) if !v.is_finite() => Err(DistributionError::NotFinite),
-            Distribution::Fixed(_) => Ok(()),
-            Distribution::Normal { mean, sd } => {
-                if !finite(&[mean, sd]) {
-                    Err(DistributionError::NotFinite)
-                } else if sd <= 0.0 {
-                    Err(DistributionError::Spread)
-                } else {
-                    Ok(())
+        use DistributionError as E;
+        // (arguments, spread, bounds, median) of each form.
+        let (args, sd, bounds, median): ([f64; 4], Option<f64>, Option<(f64, f64)>, Option<f64>) =
+            match *self {
+                Distribution::Fixed(v) => ([v, 0.0, 0.0, 0.0], None, None, None),
+                Distribution::Normal { mean, sd } => ([mean, sd, 0.0, 0.0], Some(sd), None, None),
+                Distribution::Uniform { low, high } => {
+                    ([low, high, 0.0, 0.0], None, Some((low, high)), None)
                 }
-            }
-            Distribution::Uniform { low, high } => {
-                if !finite(&[low, high]) {
-                    Err(DistributionError::NotFinite)
-                } else if low >= high {
-                    Err(DistributionError::Bounds)
-                } else {
-                    Ok(())
+                Distribution::LogNormal { median, sigma } => {
+                    ([median, sigma, 0.0, 0.0], Some(sigma), None, Some(median))
                 }
-            }
-            Distribution::LogNormal { median, sigma } => {
-                if !finite(&[median, sigma]) {
-                    Err(DistributionError::NotFinite)
-                } else if median <= 0.0 {
-                    Err(DistributionError::Median)
-                } else if sigma <= 0.0 {
-                    Err(DistributionError::Spread)
-                } else {
-                    Ok(())
-                }
-            }
-            Distribution::TruncatedNormal {
-                mean,
-                sd,
-                low,
-                high,
-            } => {
-                if !finite(&[mean, sd, low, high]) {
-                    Err(DistributionError::NotFinite)
-                } else if sd <= 0.0 {
-                    Err(DistributionError::Spread)
-                } else if low >= high {
-                    Err(DistributionError::Bounds)
-                } else {
-                    let (pa, pb) = lower_tail_interval((low - mean) / sd, (high - mean) / sd);
-                    if pb > pa {
-                        Ok(())
-                    } else {
-                        Err(DistributionError::EmptyTruncation)
-                    }
-                }
+                Distribution::TruncatedNormal {
+                    mean,
+                    sd,
+                    low,
+                    high,
+                } => ([mean, sd, low, high], Some(sd), Some((low, high)), None),
+            };
+        if !args.iter().all(|x| x.is_finite()) {
+            return Err(E::NotFinite);
+        }
+        if median.is_some_and(|m| m <= 0.0) {
+            return Err(E::Median);
+        }
+        if sd.is_some_and(|s| s <= 0.0) {
+            return Err(E::Spread);
+        }
+        if bounds.is_some_and(|(l, h)| l >= h) {
+            return Err(E::Bounds);
+        }
+        if let Distribution::TruncatedNormal {
+            mean,
+            sd,
+            low,
+            high,
+        } = *self
+        {
+            let (pa, pb) = lower_tail_interval((low - mean) / sd, (high - mean) / sd);
+            if pb <= pa {
+                return Err(E::EmptyTruncation);
             }
         }
+        Ok(())
     }
 
     /// Whether drawing takes a value from the stream.
