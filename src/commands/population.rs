@@ -20,6 +20,8 @@
 
 mod histogram;
 mod sweep;
+#[cfg(test)]
+mod tests;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -440,7 +442,7 @@ fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> Result<(), PopulationError
 }
 
 #[cfg(test)]
-mod tests {
+mod shard_tests {
     use super::*;
 
     #[test]

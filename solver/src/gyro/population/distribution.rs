@@ -95,23 +95,22 @@ impl Distribution {
     pub fn validate(&self) -> Result<(), DistributionError> {
         use DistributionError as E;
         // (arguments, spread, bounds, median) of each form.
-        let (args, sd, bounds, median): ([f64; 4], Option<f64>, Option<(f64, f64)>, Option<f64>) =
-            match *self {
-                Distribution::Fixed(v) => ([v, 0.0, 0.0, 0.0], None, None, None),
-                Distribution::Normal { mean, sd } => ([mean, sd, 0.0, 0.0], Some(sd), None, None),
-                Distribution::Uniform { low, high } => {
-                    ([low, high, 0.0, 0.0], None, Some((low, high)), None)
-                }
-                Distribution::LogNormal { median, sigma } => {
-                    ([median, sigma, 0.0, 0.0], Some(sigma), None, Some(median))
-                }
-                Distribution::TruncatedNormal {
-                    mean,
-                    sd,
-                    low,
-                    high,
-                } => ([mean, sd, low, high], Some(sd), Some((low, high)), None),
-            };
+        let (args, sd, bounds, median) = match *self {
+            Distribution::Fixed(v) => ([v, 0.0, 0.0, 0.0], None, None, None),
+            Distribution::Normal { mean, sd } => ([mean, sd, 0.0, 0.0], Some(sd), None, None),
+            Distribution::Uniform { low, high } => {
+                ([low, high, 0.0, 0.0], None, Some((low, high)), None)
+            }
+            Distribution::LogNormal { median, sigma } => {
+                ([median, sigma, 0.0, 0.0], Some(sigma), None, Some(median))
+            }
+            Distribution::TruncatedNormal {
+                mean,
+                sd,
+                low,
+                high,
+            } => ([mean, sd, low, high], Some(sd), Some((low, high)), None),
+        };
         if !args.iter().all(|x| x.is_finite()) {
             return Err(E::NotFinite);
         }
