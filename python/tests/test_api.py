@@ -59,7 +59,8 @@ def test_population_matches_the_cli(spec_file: pathlib.Path, cli_run: pathlib.Pa
     lines = population.rows(SPEC, reversed(range(n)))
     assert population.table(SPEC, lines) == table_text
     cli_rows = list(csv.DictReader(io.StringIO(table_text)))
-    devices = population.run(spec_file, range(0, n, 7))
+    devices = population.run(spec_file, reversed(range(n)))
+    assert [d["index"] for d in devices] == list(reversed(range(n)))
     failed = 0
     for d in devices:
         row = cli_rows[d["index"]]
