@@ -179,32 +179,30 @@ impl Distribution {
 
     /// The closed-form mean.
     pub fn mean(&self) -> f64 {
-        match *self {
-            Distribution::Fixed(v) => v,
-            Distribution::Normal { mean, .. } => mean,
-            Distribution::Uniform { low, high } => 0.5 * (low + high),
-            Distribution::LogNormal { median, sigma } => median * (0.5 * sigma * sigma).exp(),
-            Distribution::TruncatedNormal {
-                mean,
-                sd,
-                low,
-                high,
-            } => {
-                let (a, b, z) = truncation(mean, sd, low, high);
-                mean + sd * (normal_pdf(a) - normal_pdf(b)) / z
-            }
-        }
+        self.moments().0
     }
 
     /// The closed-form variance.
     pub fn variance(&self) -> f64 {
+        self.moments().1
+    }
+
+    /// Closed-form mean and variance. For the truncated normal, with the standardized bounds
+    /// `α, β`, `Z = Φ(β) − Φ(α)` and `r = (φ(α) − φ(β))/Z`: mean `μ + σ r`, variance
+    /// `σ² (1 + (α φ(α) − β φ(β))/Z − r²)`.
+    fn moments(&self) -> (f64, f64) {
         match *self {
-            Distribution::Fixed(_) => 0.0,
-            Distribution::Normal { sd, .. } => sd * sd,
-            Distribution::Uniform { low, high } => (high - low).powi(2) / 12.0,
+            Distribution::Fixed(v) => (v, 0.0),
+            Distribution::Normal { mean, sd } => (mean, sd * sd),
+            Distribution::Uniform { low, high } => {
+                (0.5 * (low + high), (high - low).powi(2) / 12.0)
+            }
             Distribution::LogNormal { median, sigma } => {
                 let s2 = sigma * sigma;
-                s2.exp_m1() * median * median * s2.exp()
+                (
+                    median * (0.5 * s2).exp(),
+                    s2.exp_m1() * median * median * s2.exp(),
+                )
             }
             Distribution::TruncatedNormal {
                 mean,
@@ -214,9 +212,11 @@ impl Distribution {
             } => {
                 let (a, b, z) = truncation(mean, sd, low, high);
                 let (pa, pb) = (normal_pdf(a), normal_pdf(b));
-                // a φ(a) with φ(±∞) = 0 handled by the finite bounds checked at build.
                 let r = (pa - pb) / z;
-                sd * sd * (1.0 + (a * pa - b * pb) / z - r * r)
+                (
+                    mean + sd * r,
+                    sd * sd * (1.0 + (a * pa - b * pb) / z - r * r),
+                )
             }
         }
     }
