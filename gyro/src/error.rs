@@ -471,6 +471,30 @@ pub enum GyroError {
 }
 
 impl GyroError {
+    /// Whether the error is about the values given (a parameter or input name that does
+    /// not exist, a value outside its domain, a combination that breaks a rule), rather
+    /// than a failure of the model on accepted values.
+    pub fn is_parameter(&self) -> bool {
+        matches!(
+            self,
+            GyroError::NotFinite { .. }
+                | GyroError::NotPositive { .. }
+                | GyroError::Negative { .. }
+                | GyroError::OutOfRange { .. }
+                | GyroError::DerivativeNotFinite { .. }
+                | GyroError::Inconsistent { .. }
+                | GyroError::NoDriveAtStart { .. }
+                | GyroError::SeedTooLarge { .. }
+                | GyroError::NotBoolean { .. }
+                | GyroError::NotWhole { .. }
+                | GyroError::NotItem { .. }
+                | GyroError::Unparsable { .. }
+                | GyroError::UnknownParameter { .. }
+                | GyroError::NotAssignment { .. }
+                | GyroError::ParallelElectrodes { .. }
+        )
+    }
+
     /// Check that `value` lies in `range`, else [`GyroError::OutOfRange`] naming it.
     pub fn check_range(name: &'static str, value: f64, range: Range) -> Result<(), GyroError> {
         if range.contains(value) {

@@ -63,6 +63,9 @@
 //! 8. [`config`]: the table of named parameters (the FMU parameter names), over
 //!    [`GyroConfig`] and [`Inputs`].
 //! 9. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
+//! 10. [`zero_rate`]: zero-rate noise runs and their Allan reads (ARW, bias instability).
+//! 11. [`population`]: Monte-Carlo studies over fabrication variation (yield): the spec,
+//!     the per-device pipeline, the devices table and the summary.
 //!
 //! This file only declares the modules and re-exports the types a user needs most.
 
@@ -80,8 +83,10 @@ pub mod electronics;
 pub mod error;
 pub mod noise_model;
 pub mod params;
+pub mod population;
 pub mod response;
 mod serial;
+pub mod zero_rate;
 
 pub use analysis::{analyze, Figures};
 pub use calibrate::{calibrate, Calibration};

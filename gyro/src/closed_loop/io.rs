@@ -2,6 +2,7 @@
 //! [`Fidelity`]), the inputs ([`Inputs`], [`Input`], their accepted [`INPUT_RANGES`]) and the
 //! outputs ([`Outputs`]).
 
+use crate::calibrate::TUNING_GAIN_MAX;
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError, Range};
 use crate::noise_model::NoiseConfig;
@@ -216,7 +217,7 @@ pub const INPUT_RANGES: [(&str, f64, f64); 6] = [
     ("rate", -1000.0, 1000.0),
     ("alpha_in", -1000.0, 1000.0),
     ("alpha_out", -1000.0, 1000.0),
-    ("tuning_gain", -0.5, 0.5),
+    ("tuning_gain", -TUNING_GAIN_MAX, TUNING_GAIN_MAX),
     ("temperature", 1.0, 1000.0),
     ("drive_voltage", 0.0, 100.0),
 ];

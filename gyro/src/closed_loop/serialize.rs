@@ -42,7 +42,11 @@ impl Gyro {
         w.f64s(&[e.pll_bandwidth_hz, e.lpf_cutoff_hz, e.sense_phase_deg]);
         w.u8(u8::from(e.start_locked));
         w.u8(u8::from(e.auto_align));
-        w.f64(e.alpha_resolution);
+        w.f64s(&[
+            e.alpha_resolution,
+            e.tuning_gain_resolution,
+            e.tuning_gain_limit,
+        ]);
         w.u8(self.config.fidelity.index());
         w.f64(self.config.rtol);
         let nz = &self.config.noise;
@@ -134,6 +138,8 @@ impl Gyro {
             start_locked: r.bool("start_locked")?,
             auto_align: r.bool("auto_align")?,
             alpha_resolution: f(&mut r, "alpha_resolution")?,
+            tuning_gain_resolution: f(&mut r, "tuning_gain_resolution")?,
+            tuning_gain_limit: f(&mut r, "tuning_gain_limit")?,
         };
         let fidelity = Fidelity::from_index(r.index("fidelity", 2)?).unwrap_or_default();
         let rtol = f(&mut r, "rtol")?;
