@@ -3,7 +3,7 @@
 //! Every number here comes from the model — by modal analysis and linear solves
 //! ([`gyro::analysis`]) or by running the closed-loop [`Gyro`] — never from the
 //! paper. The paper's values only appear in the comparison table
-//! ([`super::table`]).
+//! ([`super::results::table`]).
 //!
 //! **Sampling for the Allan deviation.** Every noisy run is stepped and read as
 //! [`gyro::zero_rate`] says (0.1 ms steps averaged in blocks of ten into a 1 ms
@@ -23,7 +23,7 @@ use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use solver::allan::{self, AllanDeviation, NoiseFit, ReadOptions};
 use solver::modal::Modes;
 
-use super::ReportError;
+use super::error::ReportError;
 
 pub use gyro::zero_rate::{from_tau, BLOCK, STEP, TAU0, TAU_MIN_READ};
 

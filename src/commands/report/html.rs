@@ -6,8 +6,9 @@ use std::path::Path;
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 use solver::allan::{self, units};
 
+use super::error::ReportError;
 use super::figures::{self, StudyPoint};
-use super::{ReportError, Results, Row};
+use super::results::{Results, Row};
 use crate::commands::plots::{draw, Mark, Panel, Series, PALETTE};
 
 /// One drawn figure: file name, title, how it was obtained.

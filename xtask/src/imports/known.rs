@@ -1,8 +1,7 @@
-//! Circles that existed when the checker was added, in code other changes of issue 12
-//! are reshaping at the same time (the CLI's report command). Each entry allows one
-//! circle only while it exists exactly as listed: a circle that is not listed fails the
-//! check, and so does an entry whose circle has changed or gone ("stale"), so this list
-//! can only shrink. Remove an entry together with the change that removes its circle.
+//! Circles allowed for now (none are left): an entry allows one circle only while it
+//! exists exactly as listed: a circle that is not listed fails the check, and so does an
+//! entry whose circle has changed or gone ("stale"), so this list can only shrink. Remove
+//! an entry together with the change that removes its circle.
 
 /// A circle allowed for now: the crate (package and target name) and its modules.
 #[derive(Debug)]
@@ -12,15 +11,4 @@ pub struct Known {
     pub modules: &'static [&'static str],
 }
 
-pub const KNOWN: &[Known] = &[
-    // `report.rs` defines `ReportError`, which `figures` and `html` import back.
-    Known {
-        package: "eigengyro",
-        target: "eigengyro",
-        modules: &[
-            "commands::report",
-            "commands::report::figures",
-            "commands::report::html",
-        ],
-    },
-];
+pub const KNOWN: &[Known] = &[];
