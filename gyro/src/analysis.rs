@@ -24,7 +24,8 @@
 //! floating point (≈ 250 dB); a finite `alpha_resolution` gives the figure that a real
 //! potentiometer or DAC of that step achieves.
 
-use crate::calibrate::{calibrate_for, Calibration, Resolution, TUNING_GAIN_MAX};
+use crate::calibrate::{calibrate_for, Calibration, Resolution};
+use crate::contract::{Electronic, Input, TUNING_GAIN_MAX};
 use crate::device::{DeviceModel, Gyroscope, Resonator, Setting};
 use crate::error::GyroError;
 use crate::response::demodulate;
@@ -66,10 +67,19 @@ impl Default for Conditions {
 }
 
 impl Conditions {
-    /// Check the values.
+    /// Check the values against their ranges in the contract table, and that the drive
+    /// is on (the figures are those of the driven device).
     pub fn validate(&self) -> Result<(), GyroError> {
-        GyroError::check_positive("drive_voltage", self.drive_voltage)?;
-        GyroError::check_finite("sense_phase_deg", self.sense_phase_deg)?;
+        Input::DriveVoltage.check(self.drive_voltage)?;
+        if self.drive_voltage == 0.0 {
+            return Err(GyroError::NoDriveAtStart {
+                value: self.drive_voltage,
+            });
+        }
+        Input::Temperature.check(self.temperature)?;
+        Electronic::SensePhaseDeg
+            .entry()
+            .check(self.sense_phase_deg)?;
         self.resolution().validate()
     }
 

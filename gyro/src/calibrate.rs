@@ -44,8 +44,9 @@
 //! applied gain. The closed loop's `auto_align` and the population studies both calibrate
 //! through [`calibrate_for`].
 
+use crate::contract::Electronic;
 use crate::device::{DeviceModel, Setting};
-use crate::error::{GyroError, Range};
+use crate::error::GyroError;
 use faer::{Mat, MatRef, Side};
 use solver::modal::Modes;
 
@@ -150,10 +151,6 @@ pub fn quantize(alpha: f64, resolution: f64) -> f64 {
     }
 }
 
-/// The largest `|tuning gain|` the model accepts (the `tuning_gain` input's range, and the
-/// default and largest `tuning_gain_limit`).
-pub const TUNING_GAIN_MAX: f64 = 0.5;
-
 /// What the interface can apply (see "What the interface applies" in the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resolution {
@@ -183,14 +180,18 @@ impl Resolution {
         }
     }
 
-    /// Check the values: steps finite and `>= 0`, the limit in `[0, TUNING_GAIN_MAX]` (or
-    /// unlimited, as in [`EXACT`](Self::EXACT)).
+    /// Check the values against the ranges of `alpha_resolution`,
+    /// `tuning_gain_resolution` and `tuning_gain_limit` in the contract table (the limit
+    /// may also be unlimited, as in [`EXACT`](Self::EXACT)).
     pub fn validate(&self) -> Result<(), GyroError> {
-        GyroError::check_non_negative("alpha_resolution", self.alpha)?;
-        GyroError::check_non_negative("tuning_gain_resolution", self.tuning_gain)?;
-        let l = self.tuning_gain_limit;
-        if l != f64::INFINITY {
-            GyroError::check_range("tuning_gain_limit", l, Range::closed(0.0, TUNING_GAIN_MAX))?;
+        Electronic::AlphaResolution.entry().check(self.alpha)?;
+        Electronic::TuningGainResolution
+            .entry()
+            .check(self.tuning_gain)?;
+        if self.tuning_gain_limit != f64::INFINITY {
+            Electronic::TuningGainLimit
+                .entry()
+                .check(self.tuning_gain_limit)?;
         }
         Ok(())
     }

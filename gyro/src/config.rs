@@ -1,15 +1,14 @@
-//! Named parameters and inputs: one table maps the interface-contract names (the FMU
-//! variable names of DESIGN.md section 7) to the fields of [`Config`], with kind, unit,
-//! description and bounds.
-//!
-//! The command line's `--set name=value` and the FMU's variable table both read this table,
-//! so a name means the same thing everywhere. Values travel as `f64`: a Boolean is 0 or 1, an
-//! enumeration its 0-based item index, an integer an exactly representable whole number.
+//! The library's named configuration: [`Config`] (device, electronics, numerics, noise
+//! and the inputs' start values) read and written by the contract's names and keys
+//! ([`crate::contract`]), as the command line's `--set name=value`, the population specs
+//! and the FMU do. Values travel as `f64`: a Boolean is 0 or 1, an enumeration its 0-based
+//! item index, an integer an exactly representable whole number.
 
 use crate::analysis::Conditions;
-use crate::closed_loop::{Fidelity, GyroConfig, Inputs};
+use crate::closed_loop::{Calibrated, GyroConfig, Inputs};
+use crate::contract::{by_name, Calculated, Entry, Slot, NAMES};
 use crate::electronics::Electronics;
-use crate::error::{Expected, GyroError};
+use crate::error::GyroError;
 use crate::params::DeviceParams;
 
 /// Everything a named parameter or input can set.
@@ -21,414 +20,76 @@ pub struct Config {
     pub inputs: Inputs,
 }
 
-/// What kind of value a parameter holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// A real number.
-    Real,
-    /// `true`/`false` (1/0).
-    Boolean,
-    /// A whole number in `[0, 2⁵³]` (counts and seeds; exact as an `f64`).
-    Integer,
-    /// One of the named items (value = 0-based index).
-    Enumeration(&'static [&'static str]),
-}
-
-/// Whether the entry is an input (may change during a run) or a parameter (fixed at
-/// initialization).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
-    /// Changes during a run.
-    Input,
-    /// Fixed once the gyro is initialized.
-    Parameter,
-}
-
-/// One named entry.
-#[derive(Debug, Clone, Copy)]
-pub struct Parameter {
-    /// Contract name.
-    pub name: &'static str,
-    /// Input or parameter.
-    pub role: Role,
-    /// Value kind.
-    pub kind: Kind,
-    /// SI unit (`""` for dimensionless).
-    pub unit: &'static str,
-    /// One-line meaning.
-    pub description: &'static str,
-    /// Read the value.
-    pub get: fn(&Config) -> f64,
-    /// Write the value (domain checks happen when the configuration is used).
-    pub set: fn(&mut Config, f64),
-}
-
-macro_rules! real {
-    ($role:ident, $name:literal, $unit:literal, $desc:literal, $($field:ident).+) => {
-        Parameter {
-            name: $name,
-            role: Role::$role,
-            kind: Kind::Real,
-            unit: $unit,
-            description: $desc,
-            get: |c| c.$($field).+,
-            set: |c, v| c.$($field).+ = v,
-        }
-    };
-}
-
-macro_rules! boolean {
-    ($name:literal, $desc:literal, $($field:ident).+) => {
-        Parameter {
-            name: $name,
-            role: Role::Parameter,
-            kind: Kind::Boolean,
-            unit: "",
-            description: $desc,
-            get: |c| if c.$($field).+ { 1.0 } else { 0.0 },
-            set: |c, v| c.$($field).+ = v != 0.0,
-        }
-    };
-}
-
-/// Names of the [`Fidelity`] items, in index order.
-pub const FIDELITY_ITEMS: &[&str] = Fidelity::ITEMS;
-
-/// The table.
-pub const PARAMETERS: &[Parameter] = &[
-    real!(
-        Input,
-        "rate",
-        "rad/s",
-        "rotation rate about the sensitive axis",
-        inputs.rate
-    ),
-    real!(
-        Input,
-        "alpha_in",
-        "",
-        "eigenmode coefficient, drive pair",
-        inputs.alpha_in
-    ),
-    real!(
-        Input,
-        "alpha_out",
-        "",
-        "eigenmode coefficient, pickoff and sense pairs",
-        inputs.alpha_out
-    ),
-    real!(
-        Input,
-        "tuning_gain",
-        "",
-        "displacement-feedback coefficient (relative to k; positive softens)",
-        inputs.tuning_gain
-    ),
-    real!(
-        Input,
-        "temperature",
-        "K",
-        "die temperature",
-        inputs.temperature
-    ),
-    real!(
-        Input,
-        "drive_voltage",
-        "V",
-        "NCO drive amplitude (peak)",
-        inputs.drive_voltage
-    ),
-    real!(
-        Parameter,
-        "f0",
-        "Hz",
-        "nominal resonance frequency at 300 K",
-        gyro.device.f0
-    ),
-    real!(
-        Parameter,
-        "quality_factor",
-        "",
-        "quality factor of both modes",
-        gyro.device.quality_factor
-    ),
-    real!(
-        Parameter,
-        "split_ppm",
-        "",
-        "as-fabricated frequency split (f2-f1)/f0 in ppm",
-        gyro.device.split_ppm
-    ),
-    real!(
-        Parameter,
-        "misalignment_deg",
-        "deg",
-        "angle of eigenmode 1 from electrode axis e_a (modal plane)",
-        gyro.device.misalignment_deg
-    ),
-    real!(
-        Parameter,
-        "q_mismatch_ppm",
-        "",
-        "damping mismatch 2 dc/c in ppm",
-        gyro.device.q_mismatch_ppm
-    ),
-    real!(
-        Parameter,
-        "cross_damping_ppm",
-        "",
-        "cross-damping c12/c in ppm",
-        gyro.device.cross_damping_ppm
-    ),
-    real!(
-        Parameter,
-        "angular_gain",
-        "",
-        "angular gain A_g of the Coriolis coupling",
-        gyro.device.angular_gain
-    ),
-    real!(
-        Parameter,
-        "effective_mass",
-        "kg",
-        "effective modal mass",
-        gyro.device.effective_mass
-    ),
-    real!(
-        Parameter,
-        "motional_resistance",
-        "Ohm",
-        "motional resistance of one electrode pair",
-        gyro.device.motional_resistance
-    ),
-    real!(
-        Parameter,
-        "sense_coupling_ratio",
-        "",
-        "sense to drive transduction ratio eta_s/eta_d",
-        gyro.device.sense_coupling_ratio
-    ),
-    real!(
-        Parameter,
-        "electrode_pair_angle_deg",
-        "deg",
-        "angle between the electrodes of a pair (modal plane)",
-        gyro.device.electrode_pair_angle_deg
-    ),
-    real!(
-        Parameter,
-        "tcf_ppm_per_K",
-        "1/K",
-        "temperature coefficient of frequency in ppm/K",
-        gyro.device.tcf_ppm_per_k
-    ),
-    real!(
-        Parameter,
-        "pll_bandwidth_hz",
-        "Hz",
-        "closed-loop bandwidth of the drive PLL",
-        gyro.electronics.pll_bandwidth_hz
-    ),
-    real!(
-        Parameter,
-        "lpf_cutoff_hz",
-        "Hz",
-        "cutoff of the demodulator low-pass filters (2nd-order Butterworth)",
-        gyro.electronics.lpf_cutoff_hz
-    ),
-    real!(
-        Parameter,
-        "sense_phase_deg",
-        "deg",
-        "phase shift of the sense demodulation",
-        gyro.electronics.sense_phase_deg
-    ),
-    boolean!(
-        "start_locked",
-        "start at the steady operating point (PLL locked, envelopes settled)",
-        gyro.electronics.start_locked
-    ),
-    boolean!(
-        "auto_align",
-        "apply the closed-form eigenmode coefficients and tuning gain at initialization",
-        gyro.electronics.auto_align
-    ),
-    real!(
-        Parameter,
-        "alpha_resolution",
-        "",
-        "step of the eigenmode coefficients (0 = exact)",
-        gyro.electronics.alpha_resolution
-    ),
-    real!(
-        Parameter,
-        "tuning_gain_resolution",
-        "",
-        "step of the applied tuning gain (0 = exact)",
-        gyro.electronics.tuning_gain_resolution
-    ),
-    real!(
-        Parameter,
-        "tuning_gain_limit",
-        "",
-        "largest |tuning gain| the interface can apply (at most 0.5)",
-        gyro.electronics.tuning_gain_limit
-    ),
-    Parameter {
-        name: "fidelity",
-        role: Role::Parameter,
-        kind: Kind::Enumeration(FIDELITY_ITEMS),
-        unit: "",
-        description: "resonator model: envelope (averaged, fast) or carrier (full 3.15 MHz)",
-        get: |c| match c.gyro.fidelity {
-            Fidelity::Envelope => 0.0,
-            Fidelity::Carrier => 1.0,
-        },
-        set: |c, v| {
-            c.gyro.fidelity = if v == 1.0 {
-                Fidelity::Carrier
-            } else {
-                Fidelity::Envelope
-            }
-        },
-    },
-    real!(
-        Parameter,
-        "rtol",
-        "",
-        "relative tolerance of the integration",
-        gyro.rtol
-    ),
-    boolean!(
-        "noise",
-        "noise sources on (Brownian force, sense current, flicker bias, NCO phase noise)",
-        gyro.noise.enabled
-    ),
-    Parameter {
-        name: "seed",
-        role: Role::Parameter,
-        kind: Kind::Integer,
-        unit: "",
-        description: "seed of every noise source (the same seed gives the same output bit for bit)",
-        get: |c| c.gyro.noise.seed as f64,
-        // Whole and in [0, 2^53] by `check`, so the conversion is exact.
-        set: |c, v| c.gyro.noise.seed = v as u64,
-    },
-    boolean!(
-        "brownian_noise",
-        "Brownian (thermomechanical) force noise 4 k_B T C on the modes (with noise on)",
-        gyro.noise.brownian
-    ),
-    real!(
-        Parameter,
-        "sense_current_noise",
-        "A/sqrt(Hz)",
-        "sense-amplifier input current noise density, one-sided (0 = off)",
-        gyro.noise.sense_current_noise
-    ),
-    real!(
-        Parameter,
-        "bias_instability",
-        "rad/s",
-        "flicker (1/f) bias of the sense channel as an IEEE 952 bias-instability coefficient (0 = off)",
-        gyro.noise.bias_instability
-    ),
-    real!(
-        Parameter,
-        "nco_phase_noise",
-        "rad2/Hz",
-        "1/f demodulation phase noise: one-sided phase PSD at 1 Hz offset (0 = off)",
-        gyro.noise.nco_phase_noise
-    ),
-    real!(
-        Parameter,
-        "noise_sample_rate",
-        "Hz",
-        "sampling rate of the white noise sources (the PSD is exact below a tenth of it)",
-        gyro.noise.sample_rate_hz
-    ),
-];
-
-/// The names of [`PARAMETERS`], in table order.
-pub static NAMES: [&str; PARAMETERS.len()] = {
-    let mut names = [""; PARAMETERS.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = PARAMETERS[i].name;
-        i += 1;
-    }
-    names
-};
-
-/// The table entry for `name`.
-pub fn parameter(name: &str) -> Result<&'static Parameter, GyroError> {
-    PARAMETERS
-        .iter()
-        .find(|p| p.name == name)
-        .ok_or_else(|| GyroError::UnknownParameter {
+/// The settable entry (an input or parameter) called `name`.
+pub fn parameter(name: &str) -> Result<&'static Entry, GyroError> {
+    match by_name(name) {
+        Some(e) if e.is_settable() => Ok(e),
+        Some(e) => Err(GyroError::NotSettable { name: e.name }),
+        None => Err(GyroError::UnknownParameter {
             name: name.to_owned(),
             known: &NAMES,
-        })
+        }),
+    }
 }
 
-impl Parameter {
-    /// Check that `v` is a value of this kind (finite; 0/1; whole; an item index).
-    pub fn check(&self, v: f64) -> Result<(), GyroError> {
-        let (name, value) = (self.name, v);
-        match self.kind {
-            Kind::Real if !v.is_finite() => Err(GyroError::NotFinite { name, value }),
-            Kind::Boolean if v != 0.0 && v != 1.0 => Err(GyroError::NotBoolean { name, value }),
-            Kind::Integer
-                if !(v.is_finite() && v.fract() == 0.0 && (0.0..=2f64.powi(53)).contains(&v)) =>
-            {
-                Err(GyroError::NotWhole { name, value })
-            }
-            Kind::Enumeration(items)
-                if !(v.fract() == 0.0 && v >= 0.0 && (v as usize) < items.len()) =>
-            {
-                Err(GyroError::NotItem { name, value, items })
-            }
-            _ => Ok(()),
-        }
-    }
-
-    /// Parse a textual value of this kind: a number; `true`/`false`/`1`/`0`; an item name.
-    pub fn parse(&self, text: &str) -> Result<f64, GyroError> {
-        let t = text.trim();
-        let err = |expected: Expected| GyroError::Unparsable {
-            name: self.name,
-            text: t.to_owned(),
-            expected,
-        };
-        let v = match self.kind {
-            Kind::Real | Kind::Integer => t.parse::<f64>().map_err(|_| err(Expected::Number))?,
-            Kind::Boolean => match t {
-                "true" | "1" => 1.0,
-                "false" | "0" => 0.0,
-                _ => return Err(err(Expected::Boolean)),
-            },
-            Kind::Enumeration(items) => match items.iter().position(|i| *i == t) {
-                Some(k) => k as f64,
-                None => return Err(err(Expected::OneOf(items))),
-            },
-        };
-        self.check(v)?;
-        Ok(v)
+/// The value of a calculated parameter from the calibration at initialization.
+pub fn calculated(cal: &Calibrated, which: Calculated) -> f64 {
+    match which {
+        Calculated::AppliedAlphaIn => cal.setting.alpha_in,
+        Calculated::AppliedAlphaOut => cal.setting.alpha_out,
+        Calculated::AppliedTuningGain => cal.setting.tuning_gain,
+        Calculated::ScaleFactor => cal.scale_factor,
     }
 }
 
 impl Config {
-    /// Set an entry by name (checked against its kind; domain checks follow at use).
-    pub fn set(&mut self, name: &str, value: f64) -> Result<(), GyroError> {
-        let p = parameter(name)?;
-        p.check(value)?;
-        (p.set)(self, value);
+    /// The value of an input or parameter (`NaN` for an output or calculated parameter,
+    /// which a configuration does not hold).
+    #[inline]
+    pub fn value(&self, slot: Slot) -> f64 {
+        match slot {
+            Slot::Input(i) => self.inputs.get(i),
+            Slot::Device(f) => self.gyro.device.get(f),
+            Slot::Electronics(f) => self.gyro.electronics.get(f),
+            Slot::Numerics(f) => self.gyro.get(f),
+            Slot::Noise(f) => self.gyro.noise.get(f),
+            Slot::Output(_) | Slot::Calculated(_) => f64::NAN,
+        }
+    }
+
+    /// Store the value of an input or parameter, unchecked (outputs and calculated
+    /// parameters are not held: nothing changes).
+    fn store(&mut self, slot: Slot, v: f64) {
+        match slot {
+            Slot::Input(i) => *self.inputs.field_mut(i) = v,
+            Slot::Device(f) => *self.gyro.device.field_mut(f) = v,
+            Slot::Electronics(f) => self.gyro.electronics.set(f, v),
+            Slot::Numerics(f) => self.gyro.set(f, v),
+            Slot::Noise(f) => self.gyro.noise.set(f, v),
+            Slot::Output(_) | Slot::Calculated(_) => {}
+        }
+    }
+
+    /// Set the input or parameter of `entry`, checked against its kind and range (the
+    /// rules between parameters follow in [`validate`](Self::validate)); on error nothing
+    /// changes.
+    pub fn set_entry(&mut self, entry: &Entry, value: f64) -> Result<(), GyroError> {
+        if !entry.is_settable() {
+            return Err(GyroError::NotSettable { name: entry.name });
+        }
+        entry.check(value)?;
+        self.store(entry.slot, value);
         Ok(())
     }
 
-    /// Read an entry by name.
+    /// Set an input or parameter by name (see [`set_entry`](Self::set_entry)).
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), GyroError> {
+        self.set_entry(parameter(name)?, value)
+    }
+
+    /// Read an input or parameter by name.
     pub fn get(&self, name: &str) -> Result<f64, GyroError> {
-        Ok((parameter(name)?.get)(self))
+        Ok(self.value(parameter(name)?.slot))
     }
 
     /// Parse and apply `name=value`.
@@ -438,9 +99,9 @@ impl Config {
             .ok_or_else(|| GyroError::NotAssignment {
                 text: assignment.to_owned(),
             })?;
-        let p = parameter(name.trim())?;
-        let v = p.parse(value)?;
-        (p.set)(self, v);
+        let e = parameter(name.trim())?;
+        let v = e.parse(value)?;
+        self.store(e.slot, v);
         Ok(())
     }
 
@@ -466,11 +127,15 @@ impl Config {
         }
     }
 
-    /// Validate everything that can be checked without building the model.
+    /// Validate everything that can be checked without building the model: every value
+    /// against its range in the contract table, then the rules between values.
     pub fn validate(&self) -> Result<(), GyroError> {
         self.gyro.device.validate()?;
         self.gyro.electronics.validate(self.gyro.device.f0)?;
         self.gyro.noise.validate()?;
+        for f in crate::contract::Numeric::ALL {
+            f.entry().check(self.gyro.get(f))?;
+        }
         self.inputs.validate()?;
         self.conditions().validate()
     }
@@ -479,25 +144,33 @@ impl Config {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::closed_loop::Fidelity;
+    use crate::contract::{Kind, CONTRACT};
 
     #[test]
     fn every_entry_round_trips_and_names_are_unique() {
         let mut c = Config::default();
-        for (k, p) in PARAMETERS.iter().enumerate() {
-            assert!(
-                PARAMETERS[..k].iter().all(|q| q.name != p.name),
-                "{}",
-                p.name
-            );
+        for p in CONTRACT.iter().filter(|p| p.is_settable()) {
+            // A value inside the range other than the start, of the entry's kind.
             let v = match p.kind {
-                Kind::Real => 1.25 + k as f64,
-                Kind::Integer => 1.0 + k as f64,
-                Kind::Boolean => 0.0,
-                Kind::Enumeration(items) => (items.len() - 1) as f64,
+                Kind::Real | Kind::Integer => {
+                    let r = p.range.unwrap();
+                    let mid = 0.5 * r.min + 0.5 * r.max;
+                    if p.kind == Kind::Integer {
+                        mid.floor()
+                    } else {
+                        mid
+                    }
+                }
+                Kind::Boolean => 1.0 - p.start_value(),
+                Kind::Enumeration(e) => (e.items.len() - 1) as f64,
             };
             c.set(p.name, v).unwrap();
             assert_eq!(c.get(p.name).unwrap(), v, "{}", p.name);
+            assert_eq!(c.value(p.slot), v, "{}", p.name);
         }
+        let e = c.set("rate_estimate", 1.0).unwrap_err().to_string();
+        assert!(e.contains("rate_estimate") && e.contains("computed"), "{e}");
     }
 
     #[test]
@@ -518,5 +191,7 @@ mod tests {
         assert!(c.apply_assignment("start_locked=maybe").is_err());
         assert!(c.apply_assignment("f0").is_err());
         assert!(c.apply_assignment("f0=inf").is_err());
+        let e = c.apply_assignment("f0=1").unwrap_err().to_string();
+        assert!(e.contains("f0") && e.contains("[1000, 1e8]"), "{e}");
     }
 }

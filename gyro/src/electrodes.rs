@@ -16,8 +16,8 @@
 //! `e_a` and `e_b` (α = 1 is `e_a`, α = 0 is `e_b`). Every direction in the pair's plane except
 //! `±(e_a − e_b)/|e_a − e_b|` is reached by exactly one `α` (up to sign).
 
+use crate::contract::Device;
 use crate::error::GyroError;
-use crate::params::ELECTRODE_PAIR_ANGLE_RANGE;
 
 /// Two electrodes used with the coefficients `α`, `1 − α`.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,11 +71,7 @@ impl ElectrodePair {
 
     /// The planar pair `e_a = (1, 0)`, `e_b = (cos θ, sin θ)`, rotated by `rotation_deg`.
     pub fn planar(theta_deg: f64, rotation_deg: f64) -> Result<Self, GyroError> {
-        GyroError::check_range(
-            "electrode_pair_angle_deg",
-            theta_deg,
-            ELECTRODE_PAIR_ANGLE_RANGE,
-        )?;
+        Device::ElectrodePairAngleDeg.entry().check(theta_deg)?;
         let (sr, cr) = rotation_deg.to_radians().sin_cos();
         let (sb, cb) = (theta_deg + rotation_deg).to_radians().sin_cos();
         let mut p = ElectrodePair::new(&[cr, sr], &[cb, sb])?;

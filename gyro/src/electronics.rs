@@ -53,7 +53,8 @@
 //! `pll_locked` when `|θ| < 0.1 rad` and the drive amplitude `|I_d + jQ_d|` exceeds half of
 //! its calibrated steady value.
 
-use crate::calibrate::{Resolution, TUNING_GAIN_MAX};
+use crate::calibrate::Resolution;
+use crate::contract::Electronic;
 use crate::error::{GyroError, Rule};
 
 /// Electronics parameters (DESIGN.md section 7 names).
@@ -74,33 +75,65 @@ pub struct Electronics {
     /// Step of the applied tuning gain (0 = exact).
     pub tuning_gain_resolution: f64,
     /// Largest `|tuning gain|` the interface can apply (at most the `tuning_gain` input's
-    /// range, [`TUNING_GAIN_MAX`]).
+    /// range, [`TUNING_GAIN_MAX`](crate::contract::TUNING_GAIN_MAX)).
     pub tuning_gain_limit: f64,
 }
 
 impl Default for Electronics {
+    /// The start values of the contract table.
     fn default() -> Self {
-        Electronics {
-            pll_bandwidth_hz: 50.0,
-            lpf_cutoff_hz: 1000.0,
+        let mut e = Electronics {
+            pll_bandwidth_hz: 0.0,
+            lpf_cutoff_hz: 0.0,
             sense_phase_deg: 0.0,
-            start_locked: true,
-            auto_align: true,
+            start_locked: false,
+            auto_align: false,
             alpha_resolution: 0.0,
             tuning_gain_resolution: 0.0,
-            tuning_gain_limit: TUNING_GAIN_MAX,
+            tuning_gain_limit: 0.0,
+        };
+        for f in Electronic::ALL {
+            e.set(f, f.start());
         }
+        e
     }
 }
 
 impl Electronics {
-    /// Check the values against a device of nominal frequency `f0` (Hz).
+    /// The value of one parameter (a Boolean as 0 or 1).
+    pub fn get(&self, f: Electronic) -> f64 {
+        match f {
+            Electronic::PllBandwidthHz => self.pll_bandwidth_hz,
+            Electronic::LpfCutoffHz => self.lpf_cutoff_hz,
+            Electronic::SensePhaseDeg => self.sense_phase_deg,
+            Electronic::StartLocked => f64::from(u8::from(self.start_locked)),
+            Electronic::AutoAlign => f64::from(u8::from(self.auto_align)),
+            Electronic::AlphaResolution => self.alpha_resolution,
+            Electronic::TuningGainResolution => self.tuning_gain_resolution,
+            Electronic::TuningGainLimit => self.tuning_gain_limit,
+        }
+    }
+
+    /// Set one parameter (a Boolean is true for any value but 0; checks happen in
+    /// [`validate`](Self::validate)).
+    pub fn set(&mut self, f: Electronic, v: f64) {
+        match f {
+            Electronic::PllBandwidthHz => self.pll_bandwidth_hz = v,
+            Electronic::LpfCutoffHz => self.lpf_cutoff_hz = v,
+            Electronic::SensePhaseDeg => self.sense_phase_deg = v,
+            Electronic::StartLocked => self.start_locked = v != 0.0,
+            Electronic::AutoAlign => self.auto_align = v != 0.0,
+            Electronic::AlphaResolution => self.alpha_resolution = v,
+            Electronic::TuningGainResolution => self.tuning_gain_resolution = v,
+            Electronic::TuningGainLimit => self.tuning_gain_limit = v,
+        }
+    }
+
+    /// Check the values against their ranges in the contract table and a device of
+    /// nominal frequency `f0` (Hz).
     pub fn validate(&self, f0: f64) -> Result<(), GyroError> {
-        for (name, v) in [
-            ("pll_bandwidth_hz", self.pll_bandwidth_hz),
-            ("lpf_cutoff_hz", self.lpf_cutoff_hz),
-        ] {
-            GyroError::check_positive(name, v)?;
+        for f in Electronic::ALL {
+            f.entry().check(self.get(f))?;
         }
         // The demodulators must separate baseband from the 2 f0 products.
         if self.lpf_cutoff_hz > 0.05 * f0 {
@@ -112,7 +145,6 @@ impl Electronics {
                 rule: Rule::CutoffBelowCarrier,
             });
         }
-        GyroError::check_finite("sense_phase_deg", self.sense_phase_deg)?;
         self.resolution().validate()
     }
 

@@ -372,6 +372,14 @@ pub enum GyroError {
         /// The accepted names.
         known: &'static [&'static str],
     },
+    /// An output or calculated parameter given a value.
+    #[error(
+        "`{name}` is computed by the model (an output or calculated parameter): it cannot be set"
+    )]
+    NotSettable {
+        /// Its name.
+        name: &'static str,
+    },
     /// An assignment that is not of the form `name=value`.
     #[error("`{text}`: expected name=value")]
     NotAssignment {
@@ -490,6 +498,7 @@ impl GyroError {
                 | GyroError::NotItem { .. }
                 | GyroError::Unparsable { .. }
                 | GyroError::UnknownParameter { .. }
+                | GyroError::NotSettable { .. }
                 | GyroError::NotAssignment { .. }
                 | GyroError::ParallelElectrodes { .. }
         )

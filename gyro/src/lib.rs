@@ -47,24 +47,28 @@
 //! item from the module that defines it, never through this file's re-exports):
 //!
 //! 1. [`error`]: [`GyroError`] and its typed parts (ranges, rules, state faults).
-//! 2. [`params`]: device parameters, defaults (the paper's device), validation, derived values.
-//! 3. [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
-//! 4. [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
-//! 5. On the device only, independent of each other:
+//! 2. [`contract`]: the one table of every named variable (inputs, outputs, parameters,
+//!    calculated parameters: causality, kind, unit, start, range, description) and the
+//!    typed keys of its accessors; the source of the named configuration, every range
+//!    check and the FMU's variables.
+//! 3. [`params`]: device parameters, defaults (the paper's device), validation, derived values.
+//! 4. [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
+//! 5. [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
+//! 6. On the device only, independent of each other:
 //!    [`calibrate`](mod@calibrate) (closed-form eigenmode coefficients and tuning gain from
 //!    modal analysis), [`response`] (frequency responses, resonance tracking, rate response by
 //!    sidebands), [`carrier`] (the carrier-level time-domain ODE of the mechanical part),
 //!    [`electronics`] (NCO, PLL design, demodulators and filters), [`noise_model`] (the noise
 //!    sources and their discretization), `serial` (the byte format of a saved state, private).
-//! 6. [`analysis`]: the device figures (scale factor, bandwidths, quadrature, TCF, …).
-//! 7. [`closed_loop`]: the closed-loop [`Gyro`] in its two fidelities — inside it `io`
+//! 7. [`analysis`]: the device figures (scale factor, bandwidths, quadrature, TCF, …).
+//! 8. [`closed_loop`]: the closed-loop [`Gyro`] in its two fidelities — inside it `io`
 //!    (configuration, inputs, outputs) ← `model` (the step model and right-hand sides) ←
 //!    `gyro` (the `Gyro`) ← `serialize`.
-//! 8. [`config`]: the table of named parameters (the FMU parameter names), over
-//!    [`GyroConfig`] and [`Inputs`].
-//! 9. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
-//! 10. [`zero_rate`]: zero-rate noise runs and their Allan reads (ARW, bias instability).
-//! 11. [`population`]: Monte-Carlo studies over fabrication variation (yield): the spec,
+//! 9. [`config`]: the named configuration [`Config`] over [`GyroConfig`] and [`Inputs`],
+//!    read and written by the contract's names.
+//! 10. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
+//! 11. [`zero_rate`]: zero-rate noise runs and their Allan reads (ARW, bias instability).
+//! 12. [`population`]: Monte-Carlo studies over fabrication variation (yield): the spec,
 //!     the per-device pipeline, the devices table and the summary.
 //!
 //! This file only declares the modules and re-exports the types a user needs most.
@@ -76,6 +80,7 @@ pub mod calibrate;
 pub mod carrier;
 pub mod closed_loop;
 pub mod config;
+pub mod contract;
 pub mod crosscheck;
 pub mod device;
 pub mod electrodes;

@@ -59,6 +59,7 @@
 
 use solver::noise::{FlickerBand, FlickerNoise, NoiseError, NoiseSource, WhiteNoise};
 
+use crate::contract::Noise;
 use crate::error::{GyroError, Range};
 use crate::params::K_BOLTZMANN;
 
@@ -67,24 +68,20 @@ use crate::params::K_BOLTZMANN;
 /// `√S_i = SF · √(2 N² − S_B) / √2`, `N` = 0.86 deg/√h as `(deg/h)/√Hz` is `0.86 · 60`,
 /// `S_B` the Brownian rate PSD, `SF` = 1.6192 nA/(deg/s) (checked by a test against the closed
 /// forms [`brownian_rate_psd`] and [`current_noise_rate_psd`]).
-pub const DEFAULT_SENSE_CURRENT_NOISE: f64 = 2.185e-11;
+pub const DEFAULT_SENSE_CURRENT_NOISE: f64 = Noise::SenseCurrentNoise.start();
 
 /// Default `bias_instability` (rad/s): 125 deg/h, the paper's measured bias instability.
-pub const DEFAULT_BIAS_INSTABILITY: f64 = 125.0 / 3600.0 * (std::f64::consts::PI / 180.0);
+pub const DEFAULT_BIAS_INSTABILITY: f64 = Noise::BiasInstability.start();
 
 /// Default `nco_phase_noise`: one-sided phase PSD at 1 Hz, `S_φ(1 Hz)` (rad²/Hz); `1e-10`
 /// is `L(1 Hz) = −103 dBc/Hz`, a plain DDS/DAC at a few MHz.
-pub const DEFAULT_NCO_PHASE_NOISE: f64 = 1e-10;
+pub const DEFAULT_NCO_PHASE_NOISE: f64 = Noise::NcoPhaseNoise.start();
 
 /// Default `noise_sample_rate` (Hz).
-pub const DEFAULT_NOISE_SAMPLE_RATE: f64 = 1e4;
+pub const DEFAULT_NOISE_SAMPLE_RATE: f64 = Noise::SampleRate.start();
 
 /// Band of the flicker sources (Hz).
 pub const FLICKER_BAND: (f64, f64) = (1e-6, 100.0);
-
-/// Accepted `noise_sample_rate` (Hz): the flicker band's top (100 Hz) needs ten samples per
-/// period at least, and the grid must stay far below the carrier (a band-limited envelope).
-pub const SAMPLE_RATE_RANGE: Range = Range::closed(1e3, 1e6);
 
 /// Noise parameters (DESIGN.md section 7 names in brackets).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,16 +104,21 @@ pub struct NoiseConfig {
 }
 
 impl Default for NoiseConfig {
+    /// The start values of the contract table.
     fn default() -> Self {
-        NoiseConfig {
+        let mut n = NoiseConfig {
             enabled: false,
-            seed: 1,
-            brownian: true,
-            sense_current_noise: DEFAULT_SENSE_CURRENT_NOISE,
-            bias_instability: DEFAULT_BIAS_INSTABILITY,
-            nco_phase_noise: DEFAULT_NCO_PHASE_NOISE,
-            sample_rate_hz: DEFAULT_NOISE_SAMPLE_RATE,
+            seed: 0,
+            brownian: false,
+            sense_current_noise: 0.0,
+            bias_instability: 0.0,
+            nco_phase_noise: 0.0,
+            sample_rate_hz: 0.0,
+        };
+        for f in Noise::ALL {
+            n.set(f, f.start());
         }
+        n
     }
 }
 
@@ -124,18 +126,43 @@ impl NoiseConfig {
     /// Largest accepted seed (`2⁵³`, so it travels exactly as an `f64`).
     pub const MAX_SEED: u64 = 1 << 53;
 
-    /// Check every value (also when `enabled` is off, so a bad value is caught early).
-    pub fn validate(&self) -> Result<(), GyroError> {
-        for (name, v) in [
-            ("sense_current_noise", self.sense_current_noise),
-            ("bias_instability", self.bias_instability),
-            ("nco_phase_noise", self.nco_phase_noise),
-        ] {
-            GyroError::check_non_negative(name, v)?;
+    /// The value of one parameter (a Boolean as 0 or 1, the seed as an exact `f64` up to
+    /// [`MAX_SEED`](Self::MAX_SEED)).
+    pub fn get(&self, f: Noise) -> f64 {
+        match f {
+            Noise::Enabled => f64::from(u8::from(self.enabled)),
+            Noise::Seed => self.seed as f64,
+            Noise::Brownian => f64::from(u8::from(self.brownian)),
+            Noise::SenseCurrentNoise => self.sense_current_noise,
+            Noise::BiasInstability => self.bias_instability,
+            Noise::NcoPhaseNoise => self.nco_phase_noise,
+            Noise::SampleRate => self.sample_rate_hz,
         }
-        GyroError::check_range("noise_sample_rate", self.sample_rate_hz, SAMPLE_RATE_RANGE)?;
+    }
+
+    /// Set one parameter (a Boolean is true for any value but 0; the seed is converted
+    /// to a whole number, which is exact for the values its range accepts; checks happen
+    /// in [`validate`](Self::validate)).
+    pub fn set(&mut self, f: Noise, v: f64) {
+        match f {
+            Noise::Enabled => self.enabled = v != 0.0,
+            Noise::Seed => self.seed = v as u64,
+            Noise::Brownian => self.brownian = v != 0.0,
+            Noise::SenseCurrentNoise => self.sense_current_noise = v,
+            Noise::BiasInstability => self.bias_instability = v,
+            Noise::NcoPhaseNoise => self.nco_phase_noise = v,
+            Noise::SampleRate => self.sample_rate_hz = v,
+        }
+    }
+
+    /// Check every value against its range in the contract table (also when `enabled` is
+    /// off, so a bad value is caught early).
+    pub fn validate(&self) -> Result<(), GyroError> {
         if self.seed > Self::MAX_SEED {
             return Err(GyroError::SeedTooLarge { value: self.seed });
+        }
+        for f in Noise::ALL {
+            f.entry().check(self.get(f))?;
         }
         Ok(())
     }

@@ -27,19 +27,14 @@
 //! Temperature: both natural frequencies scale by `1 + TCF (T − T_ref)`, so `K` scales by its
 //! square; `Q` is held constant, so `c` scales by the same first power as the frequencies.
 
-use crate::error::{GyroError, Range, Rule};
+use crate::contract::Device;
+use crate::error::{GyroError, Rule};
 
 /// Reference temperature of the parameters (K).
 pub const T_REF: f64 = 300.0;
 
 /// Boltzmann constant (J/K).
 pub const K_BOLTZMANN: f64 = 1.380_649e-23;
-
-/// Accepted `split_ppm`: a split of 2e6 ppm would put mode 1 at zero frequency.
-pub const SPLIT_PPM_RANGE: Range = Range::closed_open(0.0, 1e6);
-
-/// Accepted `electrode_pair_angle_deg` (degrees): the electrodes of a pair span the plane.
-pub const ELECTRODE_PAIR_ANGLE_RANGE: Range = Range::open(0.0, 180.0);
 
 /// Physical description of the 2-DOF gyroscope (SI units unless the name says otherwise).
 ///
@@ -73,22 +68,27 @@ pub struct DeviceParams {
 }
 
 impl Default for DeviceParams {
-    /// The paper's simulated device (DESIGN.md section 6).
+    /// The paper's simulated device (DESIGN.md section 6): the start values of the
+    /// contract table.
     fn default() -> Self {
-        DeviceParams {
-            f0: 3.15e6,
-            quality_factor: 6300.0,
-            split_ppm: 107.0,
-            misalignment_deg: 10.0,
+        let mut p = DeviceParams {
+            f0: 0.0,
+            quality_factor: 0.0,
+            split_ppm: 0.0,
+            misalignment_deg: 0.0,
             q_mismatch_ppm: 0.0,
             cross_damping_ppm: 0.0,
-            angular_gain: 0.876,
-            effective_mass: 20e-9,
-            motional_resistance: 1082.0,
-            sense_coupling_ratio: 2.0,
-            electrode_pair_angle_deg: 90.0,
-            tcf_ppm_per_k: -12.0,
+            angular_gain: 0.0,
+            effective_mass: 0.0,
+            motional_resistance: 0.0,
+            sense_coupling_ratio: 0.0,
+            electrode_pair_angle_deg: 0.0,
+            tcf_ppm_per_k: 0.0,
+        };
+        for f in Device::ALL {
+            *p.field_mut(f) = f.start();
         }
+        p
     }
 }
 
@@ -148,35 +148,49 @@ pub struct Derived {
 }
 
 impl DeviceParams {
-    /// Check every parameter; the error names the parameter and its bad value.
+    /// The value of one parameter.
+    pub fn get(&self, f: Device) -> f64 {
+        match f {
+            Device::F0 => self.f0,
+            Device::QualityFactor => self.quality_factor,
+            Device::SplitPpm => self.split_ppm,
+            Device::MisalignmentDeg => self.misalignment_deg,
+            Device::QMismatchPpm => self.q_mismatch_ppm,
+            Device::CrossDampingPpm => self.cross_damping_ppm,
+            Device::AngularGain => self.angular_gain,
+            Device::EffectiveMass => self.effective_mass,
+            Device::MotionalResistance => self.motional_resistance,
+            Device::SenseCouplingRatio => self.sense_coupling_ratio,
+            Device::ElectrodePairAngleDeg => self.electrode_pair_angle_deg,
+            Device::TcfPpmPerK => self.tcf_ppm_per_k,
+        }
+    }
+
+    /// The field of one parameter.
+    pub fn field_mut(&mut self, f: Device) -> &mut f64 {
+        match f {
+            Device::F0 => &mut self.f0,
+            Device::QualityFactor => &mut self.quality_factor,
+            Device::SplitPpm => &mut self.split_ppm,
+            Device::MisalignmentDeg => &mut self.misalignment_deg,
+            Device::QMismatchPpm => &mut self.q_mismatch_ppm,
+            Device::CrossDampingPpm => &mut self.cross_damping_ppm,
+            Device::AngularGain => &mut self.angular_gain,
+            Device::EffectiveMass => &mut self.effective_mass,
+            Device::MotionalResistance => &mut self.motional_resistance,
+            Device::SenseCouplingRatio => &mut self.sense_coupling_ratio,
+            Device::ElectrodePairAngleDeg => &mut self.electrode_pair_angle_deg,
+            Device::TcfPpmPerK => &mut self.tcf_ppm_per_k,
+        }
+    }
+
+    /// Check every parameter against its range in the contract table, then the rule
+    /// between the two damping parameters; the error names the parameter, its value and
+    /// the range or rule.
     pub fn validate(&self) -> Result<(), GyroError> {
-        let positive = [
-            ("f0", self.f0),
-            ("quality_factor", self.quality_factor),
-            ("effective_mass", self.effective_mass),
-            ("motional_resistance", self.motional_resistance),
-            ("angular_gain", self.angular_gain),
-            ("sense_coupling_ratio", self.sense_coupling_ratio),
-        ];
-        for (name, value) in positive {
-            GyroError::check_positive(name, value)?;
+        for f in Device::ALL {
+            f.entry().check(self.get(f))?;
         }
-        let finite = [
-            ("misalignment_deg", self.misalignment_deg),
-            ("q_mismatch_ppm", self.q_mismatch_ppm),
-            ("cross_damping_ppm", self.cross_damping_ppm),
-            ("tcf_ppm_per_K", self.tcf_ppm_per_k),
-        ];
-        for (name, value) in finite {
-            GyroError::check_finite(name, value)?;
-        }
-        // A split of 2e6 ppm would put mode 1 at zero frequency (ρ = 1).
-        GyroError::check_range("split_ppm", self.split_ppm, SPLIT_PPM_RANGE)?;
-        GyroError::check_range(
-            "electrode_pair_angle_deg",
-            self.electrode_pair_angle_deg,
-            ELECTRODE_PAIR_ANGLE_RANGE,
-        )?;
         // Each mode's damping must stay positive.
         let qm = self.q_mismatch_ppm * 1e-6 / 2.0;
         let cx = self.cross_damping_ppm * 1e-6;

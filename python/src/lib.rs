@@ -8,7 +8,8 @@
 //! become typed Python exceptions carrying the error's message.
 
 use gyro::closed_loop::{Gyro as RustGyro, Input, Outputs};
-use gyro::config::{self, Config, Kind};
+use gyro::config::{self, Config};
+use gyro::contract::Kind;
 use gyro::population::figures::analysis_entries;
 use gyro::population::summary::{summarize, Timing};
 use gyro::population::table::{self, Row};

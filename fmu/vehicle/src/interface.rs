@@ -113,104 +113,47 @@ exposed as calculated parameters. The model is integrated with an 8th-order Dorm
 breakpoints. <code>steering_input</code> is held over a step, or extrapolated linearly when a first \
 derivative is given with <code>fmi2SetRealInputDerivatives</code>.</p>";
 
+/// A parameter setter that stores the value: the layer has checked it against the
+/// variable's declared `[min, max]` (FMI 2.0 bounds are inclusive, so a quantity that
+/// must be > 0 declares the smallest physically meaningful positive value as `min`), and
+/// the declared range is all that is enforced.
 macro_rules! param_setter {
-    ($fn:ident, $($field:ident).+, $name:literal, $cond:expr, $why:literal) => {
+    ($fn:ident, $($field:ident).+) => {
         fn $fn(m: &mut VehicleYaw, v: f64) -> Result<(), ModelError> {
-            let ok: fn(f64) -> bool = $cond;
-            if !ok(v) {
-                return Err(ModelError::invalid($name, v, $why));
-            }
             m.$($field).+ = v;
             Ok(())
         }
     };
 }
 
-param_setter!(set_mass, params.mass, "mass", |v| v > 0.0, "must be > 0");
-param_setter!(
-    set_inertia,
-    params.yaw_inertia,
-    "yaw_inertia",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_a,
-    params.cg_to_front_axle,
-    "cg_to_front_axle",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_b,
-    params.cg_to_rear_axle,
-    "cg_to_rear_axle",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_cf,
-    params.cornering_stiffness_front,
-    "cornering_stiffness_front",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_cr,
-    params.cornering_stiffness_rear,
-    "cornering_stiffness_rear",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_speed,
-    params.speed,
-    "speed",
-    |v| v > 0.0,
-    "must be > 0 (the model divides by u)"
-);
-param_setter!(
-    set_ratio,
-    params.steering_ratio,
-    "steering_ratio",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_amplitude,
-    steering.amplitude,
-    "steering_amplitude",
-    |_| true,
-    ""
-);
-param_setter!(
-    set_start,
-    steering.start_time,
-    "steering_start_time",
-    |_| true,
-    ""
-);
-param_setter!(
-    set_frequency,
-    steering.frequency,
-    "steering_frequency",
-    |v| v > 0.0,
-    "must be > 0"
-);
-param_setter!(
-    set_dwell,
-    steering.dwell,
-    "lane_change_dwell",
-    |v| v >= 0.0,
-    "must be >= 0"
-);
-param_setter!(
-    set_rtol,
-    rtol,
-    "rtol",
-    |v| (1e-14..=1e-2).contains(&v),
-    "must be in [1e-14, 1e-2]"
-);
+param_setter!(set_mass, params.mass);
+param_setter!(set_inertia, params.yaw_inertia);
+param_setter!(set_a, params.cg_to_front_axle);
+param_setter!(set_b, params.cg_to_rear_axle);
+param_setter!(set_cf, params.cornering_stiffness_front);
+param_setter!(set_cr, params.cornering_stiffness_rear);
+param_setter!(set_speed, params.speed);
+param_setter!(set_ratio, params.steering_ratio);
+param_setter!(set_amplitude, steering.amplitude);
+param_setter!(set_start, steering.start_time);
+param_setter!(set_frequency, steering.frequency);
+param_setter!(set_dwell, steering.dwell);
+
+/// Accepted `rtol` (also for the importer's tolerance, which is not checked by the layer).
+const RTOL_RANGE: (f64, f64) = (1e-14, 1e-2);
+
+fn set_rtol(m: &mut VehicleYaw, v: f64) -> Result<(), ModelError> {
+    let (lo, hi) = RTOL_RANGE;
+    if !(lo..=hi).contains(&v) {
+        return Err(ModelError::invalid(
+            "rtol",
+            v,
+            format!("must be in [{lo}, {hi}]"),
+        ));
+    }
+    m.rtol = v;
+    Ok(())
+}
 
 fn set_scenario(m: &mut VehicleYaw, v: i32) -> Result<(), ModelError> {
     let s = Scenario::from_value(v)
@@ -312,48 +255,62 @@ const FIXED: Variability = Variability::Fixed;
 /// Shorthand for the table entries.
 type V = Variable<VehicleYaw>;
 
+/// The variables. Each settable Real declares the range it accepts (enforced by the
+/// layer, so exactly what is declared): for a car and far beyond it (a 1 kg model to a
+/// 1000 t vehicle, 1 cm to 100 m axle distances, 1 N/rad to 1e8 N/rad per axle, 0.1 m/s
+/// to 200 m/s, steering ratios 1 to 100, wheel angles within ±20 rad (the scenario) and
+/// ±100 rad (the input), 1 mHz to 100 Hz steering); within them the model stays finite,
+/// and the quantities the model divides by (mass, inertia, speed, ratio, axle distances,
+/// stiffnesses, frequency) have a positive lower bound instead of the `min = 0` they
+/// cannot take.
 static VARIABLES: &[Variable<VehicleYaw>] = &[
     V::real("mass", |m| m.params.mass)
         .parameter(FIXED)
         .set_real(set_mass)
         .start(1500.0)
         .unit("kg")
-        .min(0.0)
+        .min(1.0)
+        .max(1e6)
         .description("vehicle mass m"),
     V::real("yaw_inertia", |m| m.params.yaw_inertia)
         .parameter(FIXED)
         .set_real(set_inertia)
         .start(2500.0)
         .unit("kg.m2")
-        .min(0.0)
+        .min(1.0)
+        .max(1e8)
         .description("yaw moment of inertia I_z about the centre of mass"),
     V::real("cg_to_front_axle", |m| m.params.cg_to_front_axle)
         .parameter(FIXED)
         .set_real(set_a)
         .start(1.2)
         .unit("m")
-        .min(0.0)
+        .min(0.01)
+        .max(100.0)
         .description("distance a from the centre of mass to the front axle"),
     V::real("cg_to_rear_axle", |m| m.params.cg_to_rear_axle)
         .parameter(FIXED)
         .set_real(set_b)
         .start(1.6)
         .unit("m")
-        .min(0.0)
+        .min(0.01)
+        .max(100.0)
         .description("distance b from the centre of mass to the rear axle"),
     V::real("cornering_stiffness_front", |m| m.params.cornering_stiffness_front)
         .parameter(FIXED)
         .set_real(set_cf)
         .start(80_000.0)
         .unit("N/rad")
-        .min(0.0)
+        .min(1.0)
+        .max(1e8)
         .description("front axle cornering stiffness C_f (both tyres)"),
     V::real("cornering_stiffness_rear", |m| m.params.cornering_stiffness_rear)
         .parameter(FIXED)
         .set_real(set_cr)
         .start(90_000.0)
         .unit("N/rad")
-        .min(0.0)
+        .min(1.0)
+        .max(1e8)
         .description("rear axle cornering stiffness C_r (both tyres)"),
     V::real("speed", |m| m.params.speed)
         .parameter(FIXED)
@@ -361,13 +318,15 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .start(20.0)
         .unit("m/s")
         .display_unit("km/h")
-        .min(0.0)
+        .min(0.1)
+        .max(200.0)
         .description("constant forward speed u"),
     V::real("steering_ratio", |m| m.params.steering_ratio)
         .parameter(FIXED)
         .set_real(set_ratio)
         .start(16.0)
-        .min(0.0)
+        .min(1.0)
+        .max(100.0)
         .description("steering-wheel angle per road-wheel angle"),
     V::enumeration("scenario", &SCENARIO, |m| m.steering.scenario as i32)
         .parameter(FIXED)
@@ -380,19 +339,24 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .start(0.5235987755982988)
         .unit("rad")
         .display_unit("deg")
+        .min(-20.0)
+        .max(20.0)
         .description("steering-wheel amplitude A of the scenario"),
     V::real("steering_start_time", |m| m.steering.start_time)
         .parameter(FIXED)
         .set_real(set_start)
         .start(1.0)
         .unit("s")
+        .min(-1e9)
+        .max(1e9)
         .description("time t0 at which the scenario starts"),
     V::real("steering_frequency", |m| m.steering.frequency)
         .parameter(FIXED)
         .set_real(set_frequency)
         .start(0.5)
         .unit("Hz")
-        .min(0.0)
+        .min(1e-3)
+        .max(100.0)
         .description("sine-steer frequency f; one lane change lasts 1/f"),
     V::real("lane_change_dwell", |m| m.steering.dwell)
         .parameter(FIXED)
@@ -400,13 +364,14 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .start(1.0)
         .unit("s")
         .min(0.0)
+        .max(1e6)
         .description("straight driving between the two lane changes"),
     V::real("rtol", |m| m.rtol)
         .parameter(FIXED)
         .set_real(set_rtol)
         .start(1e-8)
-        .min(1e-14)
-        .max(1e-2)
+        .min(RTOL_RANGE.0)
+        .max(RTOL_RANGE.1)
         .description("relative tolerance of the integrator (the importer's tolerance overrides it when given)"),
     V::real("steering_input", VehicleYaw::steering_input)
         .input()
@@ -415,6 +380,8 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
         .start(0.0)
         .unit("rad")
         .display_unit("deg")
+        .min(-100.0)
+        .max(100.0)
         .description("external steering-wheel angle, added to the scenario's"),
     V::real("yaw_rate", |m| m.state()[1])
         .output()

@@ -300,7 +300,7 @@ impl Gyro {
         Ok(())
     }
 
-    /// Set one input (validated against [`INPUT_RANGES`](super::io::INPUT_RANGES); on error
+    /// Set one input (validated against its range in the contract table; on error
     /// nothing changes) and clear its derivative only, as setting an input does in FMI.
     pub fn set_input(&mut self, which: Input, value: f64) -> Result<(), GyroError> {
         which.check(value)?;

@@ -1,12 +1,14 @@
 //! The closed loop's interface types: what is fixed at initialization ([`GyroConfig`],
-//! [`Fidelity`]), the inputs ([`Inputs`], [`Input`], their accepted [`INPUT_RANGES`]) and the
-//! outputs ([`Outputs`]).
+//! [`Fidelity`]), the inputs ([`Inputs`]; [`Input`] names one, its range is in the
+//! contract table) and the outputs ([`Outputs`]), with their typed accessors by the
+//! contract's keys ([`Input`], [`Output`], [`Numeric`]).
 
-use crate::calibrate::TUNING_GAIN_MAX;
+pub use crate::contract::Input;
+use crate::contract::{range_of, Numeric, Output, Slot, FIDELITY};
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError, Range};
 use crate::noise_model::NoiseConfig;
-use crate::params::{DeviceParams, T_REF};
+use crate::params::DeviceParams;
 
 /// Which model of the resonator the closed loop integrates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -20,7 +22,7 @@ pub enum Fidelity {
 
 impl Fidelity {
     /// The contract names, in the order of the variants (the enumeration's item indices).
-    pub const ITEMS: &'static [&'static str] = &["envelope", "carrier"];
+    pub const ITEMS: &'static [&'static str] = FIDELITY.items;
 
     /// The item index (`envelope` 0, `carrier` 1), as the FMU enumeration and the saved state
     /// number them.
@@ -64,8 +66,9 @@ impl std::str::FromStr for Fidelity {
     }
 }
 
-/// Accepted relative tolerance of the integration ([`GyroConfig::rtol`]).
-pub const RTOL_RANGE: Range = Range::closed(1e-14, 1e-2);
+/// Accepted relative tolerance of the integration ([`GyroConfig::rtol`]): its range in
+/// the contract table.
+pub const RTOL_RANGE: Range = range_of(Slot::Numerics(Numeric::Rtol));
 
 /// Everything fixed at initialization.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,13 +86,43 @@ pub struct GyroConfig {
 }
 
 impl Default for GyroConfig {
+    /// The start values of the contract table.
     fn default() -> Self {
-        GyroConfig {
+        let mut c = GyroConfig {
             device: DeviceParams::default(),
             electronics: Electronics::default(),
             fidelity: Fidelity::Envelope,
-            rtol: 1e-8,
+            rtol: 0.0,
             noise: NoiseConfig::default(),
+        };
+        for f in Numeric::ALL {
+            c.set(f, f.start());
+        }
+        c
+    }
+}
+
+impl GyroConfig {
+    /// The value of one numerics parameter (the fidelity as its item index).
+    pub fn get(&self, f: Numeric) -> f64 {
+        match f {
+            Numeric::Fidelity => f64::from(self.fidelity.index()),
+            Numeric::Rtol => self.rtol,
+        }
+    }
+
+    /// Set one numerics parameter (an item index that is not one is the default
+    /// fidelity; checks happen at use).
+    pub fn set(&mut self, f: Numeric, v: f64) {
+        match f {
+            Numeric::Fidelity => {
+                self.fidelity = if v == 1.0 {
+                    Fidelity::Carrier
+                } else {
+                    Fidelity::Envelope
+                }
+            }
+            Numeric::Rtol => self.rtol = v,
         }
     }
 }
@@ -112,74 +145,13 @@ pub struct Inputs {
 }
 
 impl Default for Inputs {
+    /// The start values of the contract table.
     fn default() -> Self {
-        Inputs {
-            rate: 0.0,
-            alpha_in: 1.0,
-            alpha_out: 1.0,
-            tuning_gain: 0.0,
-            temperature: T_REF,
-            drive_voltage: 0.09,
+        let mut u = Inputs::ZERO;
+        for which in Input::ALL {
+            *u.field_mut(which) = which.start();
         }
-    }
-}
-
-/// One of the inputs, in the order of [`INPUT_RANGES`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Input {
-    /// `rate`.
-    Rate,
-    /// `alpha_in`.
-    AlphaIn,
-    /// `alpha_out`.
-    AlphaOut,
-    /// `tuning_gain`.
-    TuningGain,
-    /// `temperature`.
-    Temperature,
-    /// `drive_voltage`.
-    DriveVoltage,
-}
-
-impl Input {
-    /// Every input, in the order of [`INPUT_RANGES`].
-    pub const ALL: [Input; 6] = [
-        Input::Rate,
-        Input::AlphaIn,
-        Input::AlphaOut,
-        Input::TuningGain,
-        Input::Temperature,
-        Input::DriveVoltage,
-    ];
-
-    /// The contract name.
-    pub fn name(self) -> &'static str {
-        INPUT_RANGES[self as usize].0
-    }
-
-    /// The accepted values, `[min, max]` of [`INPUT_RANGES`].
-    pub fn range(self) -> Range {
-        let (_, min, max) = INPUT_RANGES[self as usize];
-        Range::closed(min, max)
-    }
-
-    /// Check a value of this input: finite and in its range.
-    pub fn check(self, value: f64) -> Result<(), GyroError> {
-        let name = self.name();
-        GyroError::check_finite(name, value)?;
-        GyroError::check_range(name, value, self.range())
-    }
-
-    /// Check a time derivative of this input: finite.
-    pub fn check_derivative(self, value: f64) -> Result<(), GyroError> {
-        if value.is_finite() {
-            Ok(())
-        } else {
-            Err(GyroError::DerivativeNotFinite {
-                name: self.name(),
-                value,
-            })
-        }
+        u
     }
 }
 
@@ -195,6 +167,7 @@ impl Inputs {
     };
 
     /// The field of one input.
+    #[inline]
     pub fn field_mut(&mut self, which: Input) -> &mut f64 {
         match which {
             Input::Rate => &mut self.rate,
@@ -207,20 +180,11 @@ impl Inputs {
     }
 
     /// The value of one input.
+    #[inline]
     pub fn get(&self, which: Input) -> f64 {
         self.values()[which as usize]
     }
 }
-
-/// Accepted input ranges: `(name, min, max)`.
-pub const INPUT_RANGES: [(&str, f64, f64); 6] = [
-    ("rate", -1000.0, 1000.0),
-    ("alpha_in", -1000.0, 1000.0),
-    ("alpha_out", -1000.0, 1000.0),
-    ("tuning_gain", -TUNING_GAIN_MAX, TUNING_GAIN_MAX),
-    ("temperature", 1.0, 1000.0),
-    ("drive_voltage", 0.0, 100.0),
-];
 
 impl Inputs {
     pub(super) fn values(&self) -> [f64; 6] {
@@ -245,7 +209,8 @@ impl Inputs {
         }
     }
 
-    /// Check each input is finite and in [`INPUT_RANGES`]; the error names it.
+    /// Check each input is finite and in its range of the contract table; the error names
+    /// it and carries the range.
     pub fn validate(&self) -> Result<(), GyroError> {
         for (which, v) in Input::ALL.into_iter().zip(self.values()) {
             which.check(v)?;
@@ -291,4 +256,23 @@ pub struct Outputs {
     pub frequency_split: f64,
     /// Drive loop locked.
     pub pll_locked: bool,
+}
+
+impl Outputs {
+    /// The value of one output (`pll_locked` as 0 or 1).
+    #[inline]
+    pub fn get(&self, which: Output) -> f64 {
+        match which {
+            Output::RateEstimate => self.rate_estimate,
+            Output::QuadratureEstimate => self.quadrature_estimate,
+            Output::IDrive => self.i_drive,
+            Output::ISense => self.i_sense,
+            Output::IDriveAmplitude => self.i_drive_amplitude,
+            Output::ISenseInphase => self.i_sense_inphase,
+            Output::ISenseQuadrature => self.i_sense_quadrature,
+            Output::DriveFrequency => self.drive_frequency,
+            Output::FrequencySplit => self.frequency_split,
+            Output::PllLocked => f64::from(u8::from(self.pll_locked)),
+        }
+    }
 }

@@ -84,5 +84,5 @@ mod model;
 mod serialize;
 
 pub use gyro::{Calibrated, Gyro};
-pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs, INPUT_RANGES};
+pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs};
 pub use model::{CARRIER_DIM, ENVELOPE_DIM};

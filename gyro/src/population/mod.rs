@@ -4,7 +4,7 @@
 //! # The spec
 //! A [`Spec`] (TOML, [`spec`]) names the number of devices, a seed, the operation, an
 //! optional noisy run per device, a distribution or a fixed value for any parameter of the
-//! named table ([`config::PARAMETERS`](super::config::PARAMETERS), the FMU's names) and
+//! named table ([`contract::CONTRACT`](crate::contract::CONTRACT), the FMU's names) and
 //! criteria `figure = [low, high]` on the figures of `eigengyro analyze --json`
 //! ([`figures`]). Parameters not named keep their defaults.
 //!

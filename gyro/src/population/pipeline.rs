@@ -220,7 +220,7 @@ mod tests {
         for d in negative {
             let e = d.outcome.as_ref().unwrap_err();
             assert!(
-                matches!(e, DeviceError::Gyro(GyroError::NotPositive { name, .. }) if *name == "quality_factor"),
+                matches!(e, DeviceError::Gyro(GyroError::OutOfRange { name, .. }) if *name == "quality_factor"),
                 "{e}"
             );
             assert!(e.to_string().contains("quality_factor"), "{e}");

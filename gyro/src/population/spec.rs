@@ -25,7 +25,8 @@
 
 use super::distribution::{Distribution, DistributionError, FORMS};
 use super::figures::{self, Figure};
-use crate::config::{self, Kind, Parameter, PARAMETERS};
+use crate::config;
+use crate::contract::{Entry, Kind, CONTRACT};
 use crate::error::GyroError;
 use std::borrow::Cow;
 use toml::de::{DeTable, DeValue};
@@ -55,7 +56,7 @@ impl Operation {
 #[derive(Debug, Clone, Copy)]
 pub struct ParameterSpec {
     /// The table entry.
-    pub parameter: &'static Parameter,
+    pub parameter: &'static Entry,
     /// How it is drawn.
     pub distribution: Distribution,
 }
@@ -423,8 +424,9 @@ impl Cx<'_> {
         let parameter = config::parameter(name).map_err(|_| SpecError::UnknownParameter {
             line,
             name: name.to_owned(),
-            known: PARAMETERS
+            known: CONTRACT
                 .iter()
+                .filter(|p| p.is_settable())
                 .filter(|p| NOT_SETTABLE.iter().all(|(n, _)| *n != p.name))
                 .map(|p| p.name)
                 .collect::<Vec<_>>()
@@ -673,7 +675,7 @@ impl Spec {
     /// Put parameters and criteria in table order.
     fn sort(&mut self) {
         let pos = |p: &ParameterSpec| {
-            PARAMETERS
+            CONTRACT
                 .iter()
                 .position(|q| q.name == p.parameter.name)
                 .unwrap_or(usize::MAX)

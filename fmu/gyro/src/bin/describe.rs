@@ -9,6 +9,12 @@
 #[allow(dead_code)]
 #[path = "../interface.rs"]
 mod interface;
+#[allow(dead_code)]
+#[path = "../model.rs"]
+mod model;
+#[allow(dead_code)]
+#[path = "../variables.rs"]
+mod variables;
 
 fn main() -> std::process::ExitCode {
     fmu::describe_main::<interface::EigenGyro>(

@@ -1,0 +1,159 @@
+//! The typed keys of the contract ([`Slot`] and its groups [`Input`], [`Output`],
+//! [`Device`], [`Electronic`], [`Numeric`], [`Noise`], [`Calculated`]): where an entry's
+//! value lives, what the accessors of the configuration structs take. Their names,
+//! ranges and start values are in the table ([`lookup`](super::lookup) gives each its
+//! entry).
+
+/// The inputs, in table order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Input {
+    /// `rate`.
+    Rate,
+    /// `alpha_in`.
+    AlphaIn,
+    /// `alpha_out`.
+    AlphaOut,
+    /// `tuning_gain`.
+    TuningGain,
+    /// `temperature`.
+    Temperature,
+    /// `drive_voltage`.
+    DriveVoltage,
+}
+
+/// The outputs of the closed loop (fields of `Outputs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Output {
+    /// `rate_estimate`.
+    RateEstimate,
+    /// `quadrature_estimate`.
+    QuadratureEstimate,
+    /// `i_drive`.
+    IDrive,
+    /// `i_sense`.
+    ISense,
+    /// `i_drive_amplitude`.
+    IDriveAmplitude,
+    /// `i_sense_inphase`.
+    ISenseInphase,
+    /// `i_sense_quadrature`.
+    ISenseQuadrature,
+    /// `drive_frequency`.
+    DriveFrequency,
+    /// `frequency_split`.
+    FrequencySplit,
+    /// `pll_locked`.
+    PllLocked,
+}
+
+/// The device parameters (fields of `DeviceParams`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Device {
+    /// `f0`.
+    F0,
+    /// `quality_factor`.
+    QualityFactor,
+    /// `split_ppm`.
+    SplitPpm,
+    /// `misalignment_deg`.
+    MisalignmentDeg,
+    /// `q_mismatch_ppm`.
+    QMismatchPpm,
+    /// `cross_damping_ppm`.
+    CrossDampingPpm,
+    /// `angular_gain`.
+    AngularGain,
+    /// `effective_mass`.
+    EffectiveMass,
+    /// `motional_resistance`.
+    MotionalResistance,
+    /// `sense_coupling_ratio`.
+    SenseCouplingRatio,
+    /// `electrode_pair_angle_deg`.
+    ElectrodePairAngleDeg,
+    /// `tcf_ppm_per_K`.
+    TcfPpmPerK,
+}
+
+/// The electronics parameters (fields of `Electronics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Electronic {
+    /// `pll_bandwidth_hz`.
+    PllBandwidthHz,
+    /// `lpf_cutoff_hz`.
+    LpfCutoffHz,
+    /// `sense_phase_deg`.
+    SensePhaseDeg,
+    /// `start_locked`.
+    StartLocked,
+    /// `auto_align`.
+    AutoAlign,
+    /// `alpha_resolution`.
+    AlphaResolution,
+    /// `tuning_gain_resolution`.
+    TuningGainResolution,
+    /// `tuning_gain_limit`.
+    TuningGainLimit,
+}
+
+/// The numerics of the closed loop (fields of `GyroConfig`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Numeric {
+    /// `fidelity`.
+    Fidelity,
+    /// `rtol`.
+    Rtol,
+}
+
+/// The noise parameters (fields of `NoiseConfig`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Noise {
+    /// `noise`.
+    Enabled,
+    /// `seed`.
+    Seed,
+    /// `brownian_noise`.
+    Brownian,
+    /// `sense_current_noise`.
+    SenseCurrentNoise,
+    /// `bias_instability`.
+    BiasInstability,
+    /// `nco_phase_noise`.
+    NcoPhaseNoise,
+    /// `noise_sample_rate`.
+    SampleRate,
+}
+
+/// What initialization computes (from the gyro's calibration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Calculated {
+    /// `applied_alpha_in`.
+    AppliedAlphaIn,
+    /// `applied_alpha_out`.
+    AppliedAlphaOut,
+    /// `applied_tuning_gain`.
+    AppliedTuningGain,
+    /// `scale_factor`.
+    ScaleFactor,
+}
+
+/// Where an entry's value lives: the typed key of the accessors (`Inputs::get`,
+/// `Outputs::get`, `DeviceParams::get`, `Electronics::get`, `NoiseConfig::get`,
+/// `GyroConfig::get`, `Calibrated::get`, and `Config::get`/`Config::set` over them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Slot {
+    /// An input.
+    Input(Input),
+    /// An output.
+    Output(Output),
+    /// A device parameter.
+    Device(Device),
+    /// An electronics parameter.
+    Electronics(Electronic),
+    /// A numerics parameter.
+    Numerics(Numeric),
+    /// A noise parameter.
+    Noise(Noise),
+    /// A calculated parameter.
+    Calculated(Calculated),
+}
