@@ -145,7 +145,8 @@ impl Electronics {
                 rule: Rule::CutoffBelowCarrier,
             });
         }
-        self.resolution().validate()
+        // The resolution's three values were checked in the loop.
+        Ok(())
     }
 
     /// What the interface can apply: coefficient step, tuning-gain step and range.

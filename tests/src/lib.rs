@@ -93,6 +93,9 @@ pub trait Raw {
     /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`; each must return
     /// `fmi2OK`.
     fn raw_initialize(&self);
+    /// `fmi2SetupExperiment` (no tolerance, start 0, no stop time) and
+    /// `fmi2EnterInitializationMode`; each must return `fmi2OK`.
+    fn raw_enter_initialization(&self);
     /// `fmi2GetReal` of `vrs`: the status and the values.
     fn raw_get_reals(&self, vrs: &[Fmi2ValueReference]) -> (Fmi2Status, Vec<f64>);
     /// `fmi2SetReal` (`vrs` and `values` of one length).
@@ -106,6 +109,13 @@ pub trait Raw {
 
 impl Raw for Instance {
     fn raw_initialize(&self) {
+        self.raw_enter_initialization();
+        // SAFETY: the live component of this instance.
+        let s = unsafe { (self.functions().exit_initialization_mode)(self.component_ptr()) };
+        assert_eq!(s, FMI2_OK);
+    }
+
+    fn raw_enter_initialization(&self) {
         let (f, c) = (self.functions(), self.component_ptr());
         // SAFETY: the live component of this instance; plain values.
         unsafe {
@@ -114,7 +124,6 @@ impl Raw for Instance {
                 FMI2_OK
             );
             assert_eq!((f.enter_initialization_mode)(c), FMI2_OK);
-            assert_eq!((f.exit_initialization_mode)(c), FMI2_OK);
         }
     }
 

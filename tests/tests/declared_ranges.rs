@@ -14,7 +14,7 @@
 #![allow(clippy::unwrap_used)] // tests fail loudly by design
 
 use eigengyro_tests::{open, quiet, Raw};
-use fmi_host::ffi::{Fmi2Status, FMI2_ERROR, FMI2_FALSE, FMI2_OK};
+use fmi_host::ffi::{Fmi2Status, FMI2_ERROR, FMI2_OK};
 use fmi_host::{Fmu, Instance};
 use gyro::contract::{Causality, Kind, CONTRACT};
 use model_description::model::{SimpleTypeKind, VariableKind};
@@ -164,6 +164,12 @@ enum Value {
     Integer(i32),
 }
 
+/// `[min, max]` as the FMU's message writes a range (an absent bound is infinite).
+fn range_text<T: std::fmt::Display>(min: Option<T>, max: Option<T>) -> String {
+    let text = |x: Option<T>, inf: &str| x.map_or(inf.to_owned(), |x| x.to_string());
+    format!("[{}, {}]", text(min, "-inf"), text(max, "inf"))
+}
+
 /// Every bound the description declares on an input or parameter.
 fn declared_bounds(fmu: &Fmu) -> Vec<Bound> {
     let md = fmu.description();
@@ -186,11 +192,7 @@ fn declared_bounds(fmu: &Fmu) -> Vec<Bound> {
         };
         match &v.kind {
             VariableKind::Real(r) => {
-                let text = format!(
-                    "[{}, {}]",
-                    r.min.map_or("-inf".into(), |x| x.to_string()),
-                    r.max.map_or("inf".into(), |x| x.to_string())
-                );
+                let text = range_text(r.min, r.max);
                 if let Some(lo) = r.min {
                     push(
                         Value::Real(lo),
@@ -203,11 +205,7 @@ fn declared_bounds(fmu: &Fmu) -> Vec<Bound> {
                 }
             }
             VariableKind::Integer(i) => {
-                let text = format!(
-                    "[{}, {}]",
-                    i.min.map_or("-inf".into(), |x| x.to_string()),
-                    i.max.map_or("inf".into(), |x| x.to_string())
-                );
+                let text = range_text(i.min, i.max);
                 if let Some(lo) = i.min {
                     let outside = lo.checked_sub(1).map(Value::Integer);
                     push(Value::Integer(lo), outside, text.clone());
@@ -243,18 +241,6 @@ fn set(i: &Instance, vr: u32, x: Value) -> Fmi2Status {
         Value::Real(x) => i.raw_set_reals(&[vr], &[x]),
         // SAFETY: the live component; one value reference and one value.
         Value::Integer(x) => unsafe { (i.functions().set_integer)(i.component_ptr(), &vr, 1, &x) },
-    }
-}
-
-fn enter_initialization_mode(i: &Instance) {
-    let (f, c) = (i.functions(), i.component_ptr());
-    // SAFETY: the live component; plain values.
-    unsafe {
-        assert_eq!(
-            (f.setup_experiment)(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
-            FMI2_OK
-        );
-        assert_eq!((f.enter_initialization_mode)(c), FMI2_OK);
     }
 }
 
@@ -304,7 +290,7 @@ fn bounds_are_enforced(identifier: &str) -> usize {
             );
             if !initialized {
                 // fmi2Get* is not allowed before initialization mode.
-                enter_initialization_mode(&i);
+                i.raw_enter_initialization();
             }
             assert_eq!(get(&i, b.vr, b.value), b.value, "{}", b.name);
             checked += 1;

@@ -59,13 +59,10 @@ pub static NAMES: [&str; CONTRACT.len()] = {
     names
 };
 
-/// Table positions of the members of a slot group, in their declaration order.
+/// Table positions of the members of a slot group, and each member's entry.
 macro_rules! group {
-    ($ty:ident, $variant:ident, [$($v:ident),+ $(,)?]) => {
+    ($ty:ident, $variant:ident) => {
         impl $ty {
-            /// Every member, in declaration order.
-            pub const ALL: [$ty; [$($ty::$v),+].len()] = [$($ty::$v),+];
-
             /// Table positions of [`ALL`](Self::ALL) (each entry exists once, checked at
             /// compile time).
             const POSITIONS: [usize; Self::ALL.len()] = {
@@ -99,90 +96,13 @@ macro_rules! group {
     };
 }
 
-group!(
-    Input,
-    Input,
-    [
-        Rate,
-        AlphaIn,
-        AlphaOut,
-        TuningGain,
-        Temperature,
-        DriveVoltage
-    ]
-);
-group!(
-    Output,
-    Output,
-    [
-        RateEstimate,
-        QuadratureEstimate,
-        IDrive,
-        ISense,
-        IDriveAmplitude,
-        ISenseInphase,
-        ISenseQuadrature,
-        DriveFrequency,
-        FrequencySplit,
-        PllLocked,
-    ]
-);
-group!(
-    Device,
-    Device,
-    [
-        F0,
-        QualityFactor,
-        SplitPpm,
-        MisalignmentDeg,
-        QMismatchPpm,
-        CrossDampingPpm,
-        AngularGain,
-        EffectiveMass,
-        MotionalResistance,
-        SenseCouplingRatio,
-        ElectrodePairAngleDeg,
-        TcfPpmPerK,
-    ]
-);
-group!(
-    Electronic,
-    Electronics,
-    [
-        PllBandwidthHz,
-        LpfCutoffHz,
-        SensePhaseDeg,
-        StartLocked,
-        AutoAlign,
-        AlphaResolution,
-        TuningGainResolution,
-        TuningGainLimit,
-    ]
-);
-group!(Numeric, Numerics, [Fidelity, Rtol]);
-group!(
-    Noise,
-    Noise,
-    [
-        Enabled,
-        Seed,
-        Brownian,
-        SenseCurrentNoise,
-        BiasInstability,
-        NcoPhaseNoise,
-        SampleRate,
-    ]
-);
-group!(
-    Calculated,
-    Calculated,
-    [
-        AppliedAlphaIn,
-        AppliedAlphaOut,
-        AppliedTuningGain,
-        ScaleFactor
-    ]
-);
+group!(Input, Input);
+group!(Output, Output);
+group!(Device, Device);
+group!(Electronic, Electronics);
+group!(Numeric, Numerics);
+group!(Noise, Noise);
+group!(Calculated, Calculated);
 
 impl Input {
     /// The accepted values.

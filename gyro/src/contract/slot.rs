@@ -4,137 +4,161 @@
 //! ranges and start values are in the table ([`lookup`](super::lookup) gives each its
 //! entry).
 
-/// The inputs, in table order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Input {
-    /// `rate`.
-    Rate,
-    /// `alpha_in`.
-    AlphaIn,
-    /// `alpha_out`.
-    AlphaOut,
-    /// `tuning_gain`.
-    TuningGain,
-    /// `temperature`.
-    Temperature,
-    /// `drive_voltage`.
-    DriveVoltage,
+/// An enum of keys (copyable, comparable, hashable) and `ALL`, its variants in
+/// declaration order: the variant list is written once.
+macro_rules! keys {
+    ($(#[$m:meta])* pub enum $ty:ident { $($(#[$vm:meta])* $v:ident,)+ }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $ty {
+            $($(#[$vm])* $v,)+
+        }
+
+        impl $ty {
+            /// Every member, in declaration order.
+            pub const ALL: [$ty; [$($ty::$v),+].len()] = [$($ty::$v),+];
+        }
+    };
 }
 
-/// The outputs of the closed loop (fields of `Outputs`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Output {
-    /// `rate_estimate`.
-    RateEstimate,
-    /// `quadrature_estimate`.
-    QuadratureEstimate,
-    /// `i_drive`.
-    IDrive,
-    /// `i_sense`.
-    ISense,
-    /// `i_drive_amplitude`.
-    IDriveAmplitude,
-    /// `i_sense_inphase`.
-    ISenseInphase,
-    /// `i_sense_quadrature`.
-    ISenseQuadrature,
-    /// `drive_frequency`.
-    DriveFrequency,
-    /// `frequency_split`.
-    FrequencySplit,
-    /// `pll_locked`.
-    PllLocked,
+keys! {
+    /// The inputs, in table order.
+    pub enum Input {
+        /// `rate`.
+        Rate,
+        /// `alpha_in`.
+        AlphaIn,
+        /// `alpha_out`.
+        AlphaOut,
+        /// `tuning_gain`.
+        TuningGain,
+        /// `temperature`.
+        Temperature,
+        /// `drive_voltage`.
+        DriveVoltage,
+    }
 }
 
-/// The device parameters (fields of `DeviceParams`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Device {
-    /// `f0`.
-    F0,
-    /// `quality_factor`.
-    QualityFactor,
-    /// `split_ppm`.
-    SplitPpm,
-    /// `misalignment_deg`.
-    MisalignmentDeg,
-    /// `q_mismatch_ppm`.
-    QMismatchPpm,
-    /// `cross_damping_ppm`.
-    CrossDampingPpm,
-    /// `angular_gain`.
-    AngularGain,
-    /// `effective_mass`.
-    EffectiveMass,
-    /// `motional_resistance`.
-    MotionalResistance,
-    /// `sense_coupling_ratio`.
-    SenseCouplingRatio,
-    /// `electrode_pair_angle_deg`.
-    ElectrodePairAngleDeg,
-    /// `tcf_ppm_per_K`.
-    TcfPpmPerK,
+keys! {
+    /// The outputs of the closed loop (fields of `Outputs`).
+    pub enum Output {
+        /// `rate_estimate`.
+        RateEstimate,
+        /// `quadrature_estimate`.
+        QuadratureEstimate,
+        /// `i_drive`.
+        IDrive,
+        /// `i_sense`.
+        ISense,
+        /// `i_drive_amplitude`.
+        IDriveAmplitude,
+        /// `i_sense_inphase`.
+        ISenseInphase,
+        /// `i_sense_quadrature`.
+        ISenseQuadrature,
+        /// `drive_frequency`.
+        DriveFrequency,
+        /// `frequency_split`.
+        FrequencySplit,
+        /// `pll_locked`.
+        PllLocked,
+    }
 }
 
-/// The electronics parameters (fields of `Electronics`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Electronic {
-    /// `pll_bandwidth_hz`.
-    PllBandwidthHz,
-    /// `lpf_cutoff_hz`.
-    LpfCutoffHz,
-    /// `sense_phase_deg`.
-    SensePhaseDeg,
-    /// `start_locked`.
-    StartLocked,
-    /// `auto_align`.
-    AutoAlign,
-    /// `alpha_resolution`.
-    AlphaResolution,
-    /// `tuning_gain_resolution`.
-    TuningGainResolution,
-    /// `tuning_gain_limit`.
-    TuningGainLimit,
+keys! {
+    /// The device parameters (fields of `DeviceParams`).
+    pub enum Device {
+        /// `f0`.
+        F0,
+        /// `quality_factor`.
+        QualityFactor,
+        /// `split_ppm`.
+        SplitPpm,
+        /// `misalignment_deg`.
+        MisalignmentDeg,
+        /// `q_mismatch_ppm`.
+        QMismatchPpm,
+        /// `cross_damping_ppm`.
+        CrossDampingPpm,
+        /// `angular_gain`.
+        AngularGain,
+        /// `effective_mass`.
+        EffectiveMass,
+        /// `motional_resistance`.
+        MotionalResistance,
+        /// `sense_coupling_ratio`.
+        SenseCouplingRatio,
+        /// `electrode_pair_angle_deg`.
+        ElectrodePairAngleDeg,
+        /// `tcf_ppm_per_K`.
+        TcfPpmPerK,
+    }
 }
 
-/// The numerics of the closed loop (fields of `GyroConfig`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Numeric {
-    /// `fidelity`.
-    Fidelity,
-    /// `rtol`.
-    Rtol,
+keys! {
+    /// The electronics parameters (fields of `Electronics`).
+    pub enum Electronic {
+        /// `pll_bandwidth_hz`.
+        PllBandwidthHz,
+        /// `lpf_cutoff_hz`.
+        LpfCutoffHz,
+        /// `sense_phase_deg`.
+        SensePhaseDeg,
+        /// `start_locked`.
+        StartLocked,
+        /// `auto_align`.
+        AutoAlign,
+        /// `alpha_resolution`.
+        AlphaResolution,
+        /// `tuning_gain_resolution`.
+        TuningGainResolution,
+        /// `tuning_gain_limit`.
+        TuningGainLimit,
+    }
 }
 
-/// The noise parameters (fields of `NoiseConfig`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Noise {
-    /// `noise`.
-    Enabled,
-    /// `seed`.
-    Seed,
-    /// `brownian_noise`.
-    Brownian,
-    /// `sense_current_noise`.
-    SenseCurrentNoise,
-    /// `bias_instability`.
-    BiasInstability,
-    /// `nco_phase_noise`.
-    NcoPhaseNoise,
-    /// `noise_sample_rate`.
-    SampleRate,
+keys! {
+    /// The numerics of the closed loop (fields of `GyroConfig`).
+    pub enum Numeric {
+        /// `fidelity`.
+        Fidelity,
+        /// `rtol`.
+        Rtol,
+    }
 }
 
-/// What initialization computes (from the gyro's calibration).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Calculated {
-    /// `applied_alpha_in`.
-    AppliedAlphaIn,
-    /// `applied_alpha_out`.
-    AppliedAlphaOut,
-    /// `applied_tuning_gain`.
-    AppliedTuningGain,
-    /// `scale_factor`.
-    ScaleFactor,
+keys! {
+    /// The noise parameters (fields of `NoiseConfig`).
+    pub enum Noise {
+        /// `noise`.
+        Enabled,
+        /// `seed`.
+        Seed,
+        /// `brownian_noise`.
+        Brownian,
+        /// `sense_current_noise`.
+        SenseCurrentNoise,
+        /// `bias_instability`.
+        BiasInstability,
+        /// `nco_phase_noise`.
+        NcoPhaseNoise,
+        /// `noise_sample_rate`.
+        SampleRate,
+    }
+}
+
+keys! {
+    /// What initialization computes (from the gyro's calibration).
+    pub enum Calculated {
+        /// `applied_alpha_in`.
+        AppliedAlphaIn,
+        /// `applied_alpha_out`.
+        AppliedAlphaOut,
+        /// `applied_tuning_gain`.
+        AppliedTuningGain,
+        /// `scale_factor`.
+        ScaleFactor,
+    }
 }
 
 /// Where an entry's value lives: the typed key of the accessors (`Inputs::get`,

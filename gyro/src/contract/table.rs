@@ -47,8 +47,8 @@ const DEVICE_KNOWNS: &[&str] = &[
 
 const SPLIT_KNOWNS: &[&str] = &["alpha_in", "alpha_out", "tuning_gain", "temperature"];
 
-const APPLIED_ALPHA_IN_KNOWNS: &[&str] = &[
-    "alpha_in",
+/// What the closed-form eigenmode coefficients depend on (with `auto_align`).
+const ALIGNMENT_KNOWNS: [&str; 6] = [
     "f0",
     "split_ppm",
     "misalignment_deg",
@@ -57,27 +57,30 @@ const APPLIED_ALPHA_IN_KNOWNS: &[&str] = &[
     "alpha_resolution",
 ];
 
-const APPLIED_ALPHA_OUT_KNOWNS: &[&str] = &[
-    "alpha_out",
-    "f0",
-    "split_ppm",
-    "misalignment_deg",
-    "electrode_pair_angle_deg",
-    "auto_align",
-    "alpha_resolution",
-];
+/// `first`, then `rest`, as one array (`N` is their total length).
+const fn join<const N: usize>(first: &[&'static str], rest: &[&'static str]) -> [&'static str; N] {
+    assert!(first.len() + rest.len() == N);
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = if i < first.len() {
+            first[i]
+        } else {
+            rest[i - first.len()]
+        };
+        i += 1;
+    }
+    out
+}
 
-const APPLIED_GAIN_KNOWNS: &[&str] = &[
-    "tuning_gain",
-    "f0",
-    "split_ppm",
-    "misalignment_deg",
-    "electrode_pair_angle_deg",
-    "auto_align",
-    "alpha_resolution",
-    "tuning_gain_resolution",
-    "tuning_gain_limit",
-];
+const APPLIED_ALPHA_IN_KNOWNS: [&str; 7] = join(&["alpha_in"], &ALIGNMENT_KNOWNS);
+
+const APPLIED_ALPHA_OUT_KNOWNS: [&str; 7] = join(&["alpha_out"], &ALIGNMENT_KNOWNS);
+
+const APPLIED_GAIN_KNOWNS: [&str; 9] = join(
+    &join::<7>(&["tuning_gain"], &ALIGNMENT_KNOWNS),
+    &["tuning_gain_resolution", "tuning_gain_limit"],
+);
 
 use Device as D;
 use Electronic as E;
@@ -328,13 +331,13 @@ pub const CONTRACT: &[Entry] = &[
         .range(1e3, 1e6)
         .describe("sampling rate of the white noise sources (the PSD is exact well below it)"),
     Entry::calculated("applied_alpha_in", Calculated::AppliedAlphaIn)
-        .depends_on(APPLIED_ALPHA_IN_KNOWNS)
+        .depends_on(&APPLIED_ALPHA_IN_KNOWNS)
         .describe("drive-pair coefficient in use (closed form with auto_align)"),
     Entry::calculated("applied_alpha_out", Calculated::AppliedAlphaOut)
-        .depends_on(APPLIED_ALPHA_OUT_KNOWNS)
+        .depends_on(&APPLIED_ALPHA_OUT_KNOWNS)
         .describe("pickoff/sense-pair coefficient in use (closed form with auto_align)"),
     Entry::calculated("applied_tuning_gain", Calculated::AppliedTuningGain)
-        .depends_on(APPLIED_GAIN_KNOWNS)
+        .depends_on(&APPLIED_GAIN_KNOWNS)
         .describe("tuning gain in use (closed form with auto_align)"),
     Entry::calculated("scale_factor", Calculated::ScaleFactor)
         .unit("A.s/rad")
