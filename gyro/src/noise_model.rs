@@ -124,7 +124,7 @@ impl Default for NoiseConfig {
 
 impl NoiseConfig {
     /// Largest accepted seed (`2⁵³`, so it travels exactly as an `f64`).
-    pub const MAX_SEED: u64 = 1 << 53;
+    pub const MAX_SEED: u64 = crate::contract::MAX_SEED as u64;
 
     /// The value of one parameter (a Boolean as 0 or 1, the seed as an exact `f64` up to
     /// [`MAX_SEED`](Self::MAX_SEED)).

@@ -96,13 +96,25 @@ fn bad_inputs_are_errors_and_the_instance_goes_on() {
     i.exit_initialization_mode().unwrap();
     assert!(i.set_real_by_name("tuning_gain", 5.0).is_err());
     i.reset().unwrap();
-    // A parameter that makes the device invalid fails at initialization with the reason.
+    // A parameter outside its declared range is refused when set, naming the range.
     i.setup_experiment(None, 0.0, None).unwrap();
     i.enter_initialization_mode().unwrap();
-    i.set_real_by_name("electrode_pair_angle_deg", 180.0)
-        .unwrap();
+    let e = i
+        .set_real_by_name("electrode_pair_angle_deg", 180.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("electrode_pair_angle_deg") && e.contains("[1, 179]"),
+        "{e}"
+    );
+    i.reset().unwrap();
+    // Two values within their ranges that break a rule between them fail at
+    // initialization with the rule.
+    i.setup_experiment(None, 0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.set_real_by_name("f0", 1000.0).unwrap();
     let e = i.exit_initialization_mode().unwrap_err().to_string();
-    assert!(e.contains("electrode_pair_angle_deg"), "{e}");
+    assert!(e.contains("lpf_cutoff_hz") && e.contains("f0"), "{e}");
     assert!(before > 3.14e6);
 }
 
