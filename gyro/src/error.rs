@@ -333,8 +333,9 @@ pub enum GyroError {
         /// The rejected value.
         value: f64,
     },
-    /// An integer parameter that is not a whole number in `[0, 2⁵³]`.
-    #[error("parameter `{name}` = {value}: must be a whole number in [0, 2^53]")]
+    /// An integer parameter that is not a whole number (its range is checked as every
+    /// entry's: [`GyroError::OutOfRange`]).
+    #[error("parameter `{name}` = {value}: must be a whole number")]
     NotWhole {
         /// Parameter name.
         name: &'static str,

@@ -197,8 +197,10 @@ impl Entry {
                     return Err(GyroError::NotBoolean { name, value });
                 }
             }
+            // Whole is checked after the range, so that a value outside the range is
+            // reported with it.
             Kind::Integer => {
-                if !(v.is_finite() && v.fract() == 0.0) {
+                if !v.is_finite() {
                     return Err(GyroError::NotWhole { name, value });
                 }
             }
@@ -212,10 +214,15 @@ impl Entry {
                 }
             }
         }
-        match self.range {
-            Some(range) if !range.contains(v) => Err(GyroError::OutOfRange { name, value, range }),
-            _ => Ok(()),
+        if let Some(range) = self.range {
+            if !range.contains(v) {
+                return Err(GyroError::OutOfRange { name, value, range });
+            }
         }
+        if self.kind == Kind::Integer && v.fract() != 0.0 {
+            return Err(GyroError::NotWhole { name, value });
+        }
+        Ok(())
     }
 
     /// Parse a textual value of this entry's kind (a number; `true`/`false`/`1`/`0`; an
