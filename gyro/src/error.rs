@@ -333,8 +333,9 @@ pub enum GyroError {
         /// The rejected value.
         value: f64,
     },
-    /// An integer parameter that is not a whole number in `[0, 2⁵³]`.
-    #[error("parameter `{name}` = {value}: must be a whole number in [0, 2^53]")]
+    /// An integer parameter that is not a whole number (its range is checked as every
+    /// entry's: [`GyroError::OutOfRange`]).
+    #[error("parameter `{name}` = {value}: must be a whole number")]
     NotWhole {
         /// Parameter name.
         name: &'static str,
@@ -371,6 +372,14 @@ pub enum GyroError {
         name: String,
         /// The accepted names.
         known: &'static [&'static str],
+    },
+    /// An output or calculated parameter given a value.
+    #[error(
+        "`{name}` is computed by the model (an output or calculated parameter): it cannot be set"
+    )]
+    NotSettable {
+        /// Its name.
+        name: &'static str,
     },
     /// An assignment that is not of the form `name=value`.
     #[error("`{text}`: expected name=value")]
@@ -489,6 +498,31 @@ pub enum GyroError {
 }
 
 impl GyroError {
+    /// Whether the error is about the values given (a parameter or input name that does
+    /// not exist, a value outside its domain, a combination that breaks a rule), rather
+    /// than a failure of the model on accepted values.
+    pub fn is_parameter(&self) -> bool {
+        matches!(
+            self,
+            GyroError::NotFinite { .. }
+                | GyroError::NotPositive { .. }
+                | GyroError::Negative { .. }
+                | GyroError::OutOfRange { .. }
+                | GyroError::DerivativeNotFinite { .. }
+                | GyroError::Inconsistent { .. }
+                | GyroError::NoDriveAtStart { .. }
+                | GyroError::SeedTooLarge { .. }
+                | GyroError::NotBoolean { .. }
+                | GyroError::NotWhole { .. }
+                | GyroError::NotItem { .. }
+                | GyroError::Unparsable { .. }
+                | GyroError::UnknownParameter { .. }
+                | GyroError::NotSettable { .. }
+                | GyroError::NotAssignment { .. }
+                | GyroError::ParallelElectrodes { .. }
+        )
+    }
+
     /// Check that `value` lies in `range`, else [`GyroError::OutOfRange`] naming it.
     pub fn check_range(name: &'static str, value: f64, range: Range) -> Result<(), GyroError> {
         if range.contains(value) {

@@ -9,7 +9,7 @@ use super::model::{
     dot_c, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_quantized, quantize};
+use crate::calibrate::{calibrate_for, quantize};
 use crate::device::{Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, Loop, PllGains};
@@ -156,7 +156,7 @@ impl Gyro {
         }
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
-        let cal = calibrate_quantized(&model, el.alpha_resolution)?;
+        let cal = calibrate_for(&model, &el.resolution())?;
         let setting = if el.auto_align {
             cal.setting
         } else {
@@ -172,6 +172,8 @@ impl Gyro {
             temperature: inputs.temperature,
             sense_phase_deg: el.sense_phase_deg,
             alpha_resolution: el.alpha_resolution,
+            tuning_gain_resolution: el.tuning_gain_resolution,
+            tuning_gain_limit: el.tuning_gain_limit,
         };
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
@@ -356,7 +358,7 @@ impl Gyro {
         Ok(())
     }
 
-    /// Set one input (validated against [`INPUT_RANGES`](super::io::INPUT_RANGES); on error
+    /// Set one input (validated against its range in the contract table; on error
     /// nothing changes) and clear its derivative only, as setting an input does in FMI.
     pub fn set_input(&mut self, which: Input, value: f64) -> Result<(), GyroError> {
         which.check(value)?;
