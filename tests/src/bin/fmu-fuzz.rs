@@ -6,7 +6,8 @@
 //! machine the wall time of a call also counts the time given to other processes) or of
 //! `--max-wall-ms W` wall time (default 10000, for a call that waits without working).
 //! `--child --seed S --calls N` is one child process (what a crash report says to replay;
-//! `--stats` adds the statuses each function returned).
+//! `--stats` adds the statuses each function returned; `FMU_FUZZ_TRACE=<instance name>`,
+//! e.g. `EigenGyro-240`, writes every call on that instance to standard error).
 //! The packages come from `cargo xtask fmu` (`$EIGENGYRO_FMU_DIR` overrides where).
 
 use std::process::ExitCode;

@@ -241,6 +241,8 @@ pub struct Session {
     /// Forged instances and states (boxed: the pointers given to the FMU must not move).
     #[allow(clippy::vec_box)]
     forged: Vec<Box<[u64; 32]>>,
+    /// The instance whose calls are written to standard error (`FMU_FUZZ_TRACE=name`).
+    trace: Option<String>,
 }
 
 impl Session {
@@ -253,6 +255,7 @@ impl Session {
             tally: Tally::default(),
             reported: 0,
             forged: Vec::new(),
+            trace: std::env::var("FMU_FUZZ_TRACE").ok(),
         })
     }
 
@@ -461,6 +464,9 @@ impl Session {
         } else {
             None
         };
+        if self.trace.as_deref() == Some(self.targets[ti].live[k].name.as_str()) {
+            eprintln!("trace: {} in {st:?} ({}) = {status}", f.name(), args());
+        }
         if self.tally.slowest_at == self.tally.calls {
             self.tally.slowest_args =
                 format!("{} in {st:?}: {}", self.targets[ti].live[k].name, args());
