@@ -244,7 +244,9 @@ fn validate_clock(c: &Clock) -> Result<(), E> {
 /// The loaded model as the setters and initialization would leave it: every variable
 /// with a setter (parameters and inputs) holds a value the table accepts (finite and in
 /// `[min, max]`, an item of its enumeration) and its setter accepts (applied again on a
-/// scratch copy); and the model is initialized exactly when the FMI state says so.
+/// scratch copy), except that an input taking derivatives need only be finite (it may
+/// have been extrapolated past its range); and the model is initialized exactly when
+/// the FMI state says so.
 fn validate_model<M: FmuModel>(
     table: &VariableTable<M>,
     model: &M,
@@ -263,6 +265,13 @@ fn validate_model<M: FmuModel>(
                     let x = (r.get)(model);
                     if !x.is_finite() {
                         return Err(field(x.to_string(), "must be finite".into()));
+                    }
+                    // An input that takes a derivative (fmi2SetRealInputDerivatives) holds
+                    // where its extrapolation has reached, which may leave the range the
+                    // setter enforces on the values it is given: finite is the rule there
+                    // (the model checks the rest of its saved input).
+                    if r.set_derivative.is_some() {
+                        continue;
                     }
                     if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
                         let (lo, hi) = (

@@ -534,6 +534,29 @@ fn crafted_serialized_states_are_refused_with_the_field_named() {
     assert!(msg.contains("derivative"), "{msg}");
 }
 
+/// An input extrapolated by its derivative past its declared range (found by the fuzz
+/// test): the state the FMU serializes there is one it deserializes again.
+#[test]
+fn a_state_with_an_input_extrapolated_past_its_range_round_trips() {
+    let fmu = vehicle_fmu();
+    let inst = staged(fmu, 0.0, |_| FMI2_OK);
+    assert_eq!(exit(&inst), FMI2_OK);
+    let u = vr(fmu, "steering_input");
+    assert_eq!(inst.raw_set_reals(&[u], &[99.0]), FMI2_OK);
+    // SAFETY: the live component; arrays of one element.
+    let s = unsafe {
+        (inst.functions().set_real_input_derivatives)(inst.component_ptr(), &u, 1, &1, &100.0)
+    };
+    assert_eq!(s, FMI2_OK);
+    assert_eq!(inst.raw_step(0.0, 0.1), FMI2_OK);
+    let (s, now) = inst.raw_get_reals(&[u]);
+    assert_eq!(s, FMI2_OK);
+    assert!(now[0] > 100.0, "extrapolated to {}", now[0]);
+    let buf = serialize(&inst);
+    let (s, msgs) = deserialize(&inst, &buf);
+    assert_eq!(s, FMI2_OK, "{msgs}");
+}
+
 // ---- FMU states open at fmi2FreeInstance ------------------------------------------------
 
 /// Resident memory of this process (`/proc/self/statm`), in bytes.
