@@ -474,9 +474,10 @@ pub enum GyroError {
         /// Its value.
         value: f64,
     },
-    /// One step needed more internal steps than it was given
+    /// One step needed more work than its budget (in internal steps of 12 right-hand-side
+    /// evaluations' work each)
     /// ([`Gyro::advance_within`](crate::Gyro::advance_within)).
-    #[error("the step needs more than {limit} internal steps (integrator steps, exponential substeps, noise-grid segments); it was stopped {reached:e} s into the step")]
+    #[error("the step needs more work than its budget of {limit} internal steps (one internal step: the work of 12 right-hand-side evaluations; see max_internal_steps); it was stopped {reached:e} s into the step")]
     WorkLimit {
         /// The internal steps it was given.
         limit: u64,

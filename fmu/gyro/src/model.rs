@@ -27,10 +27,10 @@ pub struct EigenGyro {
     pub(crate) max_internal_steps: i32,
 }
 
-/// Default of `max_internal_steps`: the slowest kind of internal step (a carrier-fidelity
-/// integrator step with noise) takes about 1.5 µs on a 2020s x86-64 core, so a step that
-/// runs out of it returns after about a third of a second.
-pub(crate) const DEFAULT_MAX_INTERNAL_STEPS: i32 = 200_000;
+/// Default of `max_internal_steps`: the gyro's default work budget (a step that runs out
+/// of it returns within about 0.2 s on a 2020s x86-64 core, whatever the configuration).
+pub(crate) const DEFAULT_MAX_INTERNAL_STEPS: i32 =
+    gyro::closed_loop::DEFAULT_MAX_INTERNAL_STEPS as i32;
 
 impl EigenGyro {
     /// A model with the contract's start values, not initialized.

@@ -43,7 +43,7 @@ pub static VARIABLES: [V; CONTRACT.len() + 1] = table!(
             Ok(())
         },
         DEFAULT_MAX_INTERNAL_STEPS,
-        "most internal steps of one fmi2DoStep (attempted integrator steps, exponential substeps, noise-grid segments); a step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start), so every call returns in bounded time"
+        "work budget of one fmi2DoStep, in internal steps: one internal step is the work of 12 right-hand-side evaluations (an attempted adaptive integrator step); the rest of the work is charged its measured multiple of an evaluation (an exponential substep about 5/12, a noise-grid segment 2/12, an operator build 28 evaluations plus 10 per matrix product of its phi functions, 14 + 3 per doubling). A step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start): the same step stops at the same point on any machine, and the default keeps a call under about 0.2 s on a 2020s x86-64 core"
     )
 );
 

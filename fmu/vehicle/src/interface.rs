@@ -392,7 +392,7 @@ static VARIABLES: &[Variable<VehicleYaw>] = &[
             Ok(())
         },
         DEFAULT_MAX_INTERNAL_STEPS,
-        "most internal steps of one fmi2DoStep (attempted integrator steps); a step that needs more returns fmi2Discard at the last accepted internal step (fmi2LastSuccessfulTime), so every call returns in bounded time",
+        "work budget of one fmi2DoStep, in internal steps: one internal step is the work of 12 right-hand-side evaluations (an attempted integrator step), and each integrator call (one per piece between steering breakpoints) costs 4 evaluations more; a step that needs more returns fmi2Discard at the last accepted internal step (fmi2LastSuccessfulTime): the same step stops at the same point on any machine, and the default keeps a call under about 0.1 s on a 2020s x86-64 core",
     ),
     V::real("steering_input", VehicleYaw::steering_input)
         .input()

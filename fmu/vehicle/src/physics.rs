@@ -66,9 +66,9 @@ pub enum VehicleError {
         /// Domain.
         reason: &'static str,
     },
-    /// A step needed more integrator steps than it was given
-    /// ([`Vehicle::advance_within`]); the vehicle is at the last accepted time.
-    #[error("the step needs more than {limit} internal steps (attempted integrator steps); it was stopped at t = {reached}")]
+    /// A step needed more work than its budget ([`Vehicle::advance_within`]); the vehicle
+    /// is at the last accepted time.
+    #[error("the step needs more work than its budget of {limit} internal steps (one internal step: the work of 12 right-hand-side evaluations; see max_internal_steps); it was stopped at t = {reached}")]
     WorkLimit {
         /// The internal steps it was given.
         limit: u64,
@@ -83,6 +83,14 @@ pub enum VehicleError {
 /// Most attempted integrator steps in one call of the integrator, whatever the budget of
 /// the step ([`Options`]' default).
 const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
+
+/// Right-hand-side evaluations in one internal step, the unit of a step's work budget:
+/// one attempted DOP853 step (0.3–0.5 µs for this system on a 2020s x86-64 core).
+pub const EVALUATIONS_PER_STEP: u64 = 12;
+
+/// Evaluations charged for one call of the integrator besides its own (its set-up and
+/// reset at a steering breakpoint).
+const EVALUATIONS_PER_CALL: u64 = 4;
 
 /// Vehicle parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -521,6 +529,9 @@ pub struct Vehicle {
     pub x: [f64; 4],
     rtol: f64,
     integrator: Dop853,
+    /// Right-hand-side evaluations charged to the last [`advance_within`]
+    /// (Self::advance_within), its call overheads included (derived data, not state).
+    pub work_spent: u64,
 }
 
 impl Vehicle {
@@ -550,6 +561,7 @@ impl Vehicle {
             x: [0.0; 4],
             rtol,
             integrator,
+            work_spent: 0,
         })
     }
 
@@ -578,11 +590,13 @@ impl Vehicle {
         self.advance_within(t_end, u64::MAX)
     }
 
-    /// [`advance`](Self::advance) attempting at most `max_internal_steps` integrator steps
-    /// in all (over every piece between breakpoints), so that a step of any size returns
-    /// in bounded time; one that needs more fails with [`VehicleError::WorkLimit`], the
-    /// vehicle at the last accepted time. The count is deterministic (the same on any
-    /// machine).
+    /// [`advance`](Self::advance) with a work budget of `max_internal_steps` internal steps
+    /// of [`EVALUATIONS_PER_STEP`] right-hand-side evaluations each, over every piece
+    /// between breakpoints (each integrator call charged its evaluations, the initial step
+    /// size's and rejected steps' included, and [`EVALUATIONS_PER_CALL`] more), so that a
+    /// step of any size returns in bounded time; one that needs more fails with
+    /// [`VehicleError::WorkLimit`], the vehicle at the last accepted time. The count is
+    /// deterministic (the same on any machine).
     pub fn advance_within(
         &mut self,
         t_end: f64,
@@ -590,7 +604,9 @@ impl Vehicle {
     ) -> Result<usize, VehicleError> {
         let (bps, nbp) = self.steering.breakpoints();
         let mut crossed = 0;
-        let mut left = max_internal_steps;
+        let budget = max_internal_steps.saturating_mul(EVALUATIONS_PER_STEP);
+        let mut left = budget;
+        self.work_spent = 0;
         while self.t < t_end {
             let next_bp = bps[..nbp]
                 .iter()
@@ -606,7 +622,8 @@ impl Vehicle {
                 input: self.input,
             };
             let mut t = self.t;
-            let cap = left.min(INTEGRATOR_MAX_STEPS as u64);
+            let steps_left = left.saturating_sub(EVALUATIONS_PER_CALL) / EVALUATIONS_PER_STEP;
+            let cap = steps_left.min(INTEGRATOR_MAX_STEPS as u64);
             let exhausted = |reached| VehicleError::WorkLimit {
                 limit: max_internal_steps,
                 reached,
@@ -615,13 +632,16 @@ impl Vehicle {
                 return Err(exhausted(t));
             }
             self.integrator.set_max_steps(cap as usize);
-            let attempts = |i: &Dop853| (i.stats().steps + i.stats().rejected) as u64;
-            let before = attempts(&self.integrator);
+            let before = self.integrator.stats().rhs_evals as u64;
             let result = self
                 .integrator
                 .integrate(&rhs, &mut t, &mut self.x, seg_end);
-            left = left.saturating_sub(attempts(&self.integrator) - before);
+            let evals = self.integrator.stats().rhs_evals as u64 - before;
             self.t = t;
+            // May overrun what was left by the initial step's evaluations and the last
+            // attempt's: the next piece then finds nothing left.
+            left = left.saturating_sub(evals + EVALUATIONS_PER_CALL);
+            self.work_spent = budget - left;
             match result {
                 Err(OdeError::TooManySteps { .. }) if cap < INTEGRATOR_MAX_STEPS as u64 => {
                     return Err(exhausted(t))

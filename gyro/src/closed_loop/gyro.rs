@@ -2,12 +2,13 @@
 //! inputs and their derivatives, one communication step ([`Gyro::advance`]: the noise-grid
 //! segments, the envelope fidelity's exponential substeps and their adaptive fallback, the
 //! carrier fidelity's integration, roll-back on failure; [`Gyro::advance_within`]: the same
-//! with a budget of internal steps), and the outputs.
+//! with a work budget, charged by the `work` module), and the outputs.
 
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
     dot_c, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
 };
+use super::work::{Work, CALL, RAMPED_EVALUATION, SEGMENT, WORK_UNITS_PER_STEP};
 use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::{calibrate_for, quantize};
 use crate::device::{Gyroscope, Setting};
@@ -26,39 +27,6 @@ const ENVELOPE_SUBSTEP_MAX: f64 = 1e-3;
 /// Most attempted integrator steps in one call of the adaptive integrator, whatever the
 /// budget of the communication step ([`Options`]' default).
 const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
-
-/// The internal steps one communication step may still take: every attempted integrator
-/// step, every exponential substep and every noise-grid segment costs one.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Work {
-    limit: u64,
-    left: u64,
-}
-
-impl Work {
-    pub(super) const UNLIMITED: Work = Work {
-        limit: u64::MAX,
-        left: u64::MAX,
-    };
-
-    /// Spend `n` internal steps at `reached` seconds into the step, or fail if fewer are
-    /// left (`n` may be a count computed in floating point, even an enormous one).
-    fn take(&mut self, n: f64, reached: f64) -> Result<(), GyroError> {
-        if n > self.left as f64 {
-            return Err(self.exhausted(reached));
-        }
-        self.left = self.left.saturating_sub(n as u64);
-        Ok(())
-    }
-
-    #[cold]
-    fn exhausted(&self, reached: f64) -> GyroError {
-        GyroError::WorkLimit {
-            limit: self.limit,
-            reached,
-        }
-    }
-}
 
 /// Values fixed at initialization.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -485,17 +453,18 @@ impl Gyro {
         self.advance_within(h, u64::MAX)
     }
 
-    /// [`advance`](Self::advance) with a budget: at most `max_internal_steps` internal
-    /// steps (attempted integrator steps, exponential substeps, noise-grid segments) in
-    /// all, so that a step of any size returns in bounded time. A step that needs more
-    /// fails with [`GyroError::WorkLimit`], the state unchanged (at the step's start), as
-    /// on every error. The count is deterministic: the same step from the same state
-    /// takes the same internal steps on any machine.
+    /// [`advance`](Self::advance) with a work budget of `max_internal_steps` internal
+    /// steps of [`WORK_UNITS_PER_STEP`] units each, every kind of work (evaluations,
+    /// exponential attempts, operator builds and their matrix products, noise-grid
+    /// segments, integrator calls) charged its measured cost in units (the `work` module),
+    /// so that a step of any size returns in bounded time. A step that needs more fails
+    /// with [`GyroError::WorkLimit`], the state unchanged (at the step's start), as on
+    /// every error. The count is deterministic: the same step from the same state spends
+    /// the same units on any machine ([`work_spent`](Self::work_spent)); it may overrun the
+    /// budget by the one operation (an integrator call's first step, an exponential substep
+    /// and its operator builds) during which it ran out.
     pub fn advance_within(&mut self, h: f64, max_internal_steps: u64) -> Result<(), GyroError> {
-        self.work = Work {
-            limit: max_internal_steps,
-            left: max_internal_steps,
-        };
+        self.work = Work::steps(max_internal_steps);
         GyroError::check_positive("step size", h)?;
         self.inputs.at(&self.d_inputs, h).validate()?;
         self.mech_cache = Some(self.mech_for(&self.inputs)?);
@@ -572,7 +541,7 @@ impl Gyro {
                 (tau0 + hs, hs, true)
             };
             let terms = model.noise_terms(&b.held(), sf);
-            self.work.take(1.0, tau0)?;
+            self.work.take(SEGMENT as f64, tau0)?;
             self.segment(model, terms, tau0, tau1, hs, y, saved)?;
             if completes {
                 b.next()?;
@@ -599,6 +568,11 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         let mut tau = tau0;
+        let per_eval = if model.d_inputs == Inputs::ZERO {
+            1
+        } else {
+            RAMPED_EVALUATION
+        };
         match self.config.fidelity {
             Fidelity::Envelope => {
                 let sys = EnvelopeOde {
@@ -607,11 +581,15 @@ impl Gyro {
                     e: terms.1,
                 };
                 if model.varying_mech || !self.exponential {
-                    self.integrate_counted(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
+                    self.integrate_counted(&sys, per_eval, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
                     let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
-                    self.work.take(n, tau0)?;
+                    // The least the substeps can cost (two evaluations and an attempt each,
+                    // spent as they are taken): a step far beyond the budget stops here.
+                    if n * 2.0 > self.work.left as f64 {
+                        return Err(self.work.exhausted(tau0));
+                    }
                     let hss = hs / n;
                     for k in 0..n as usize {
                         self.envelope_substep(&sys, tau0 + k as f64 * hss, hss, &mut ye, saved)?;
@@ -625,7 +603,7 @@ impl Gyro {
                     electronics: terms.1,
                     ..*model
                 });
-                self.integrate_counted(&sys, &mut tau, y, tau1)?;
+                self.integrate_counted(&sys, per_eval, &mut tau, y, tau1)?;
             }
         }
         Ok(())
@@ -637,23 +615,22 @@ impl Gyro {
     fn integrate_counted<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
+        per_eval: u64,
         tau: &mut f64,
         y: &mut [f64],
         tau_end: f64,
     ) -> Result<(), GyroError> {
-        let attempts = |g: &Self| {
-            let s = g.integrator.stats();
-            (s.steps + s.rejected) as u64
-        };
-        let cap = self.work.left.min(INTEGRATOR_MAX_STEPS as u64);
+        // An attempted step is 12 evaluations (DOP853).
+        let per_step = per_eval * WORK_UNITS_PER_STEP;
+        let cap = (self.work.left.saturating_sub(CALL) / per_step).min(INTEGRATOR_MAX_STEPS as u64);
         if cap == 0 {
             return Err(self.work.exhausted(*tau));
         }
         self.integrator.set_max_steps(cap as usize);
-        let before = attempts(self);
+        let before = self.integrator.stats().rhs_evals;
         let result = self.integrator.integrate(sys, tau, y, tau_end);
-        let used = attempts(self) - before;
-        self.work.left = self.work.left.saturating_sub(used);
+        let evals = (self.integrator.stats().rhs_evals - before) as u64;
+        self.work.spent(CALL + evals * per_eval, *tau)?;
         match result {
             Err(OdeError::TooManySteps { .. }) if cap < INTEGRATOR_MAX_STEPS as u64 => {
                 Err(self.work.exhausted(*tau))
@@ -680,14 +657,20 @@ impl Gyro {
         let keep = |op: &Operator<ENVELOPE_DIM>| {
             saved.get_or_insert_with(|| op.clone());
         };
-        match self
+        let per_eval = if time_varying { RAMPED_EVALUATION } else { 1 };
+        let (work0, builds0) = (self.propagator.work, self.propagator.stats.refreshes);
+        let stepped = self
             .propagator
-            .step(sys, t0, y, hs, time_varying, locked, keep)
-        {
+            .step(sys, t0, y, hs, time_varying, locked, keep);
+        let p = &self.propagator;
+        let builds = p.stats.refreshes - builds0;
+        self.work
+            .spent(Work::exponential(work0, p.work, builds, per_eval), t0)?;
+        match stepped {
             Some(y1) => *y = y1,
             None => {
                 let mut tau = t0;
-                self.integrate_counted(sys, &mut tau, y, t0 + hs)?;
+                self.integrate_counted(sys, per_eval, &mut tau, y, t0 + hs)?;
             }
         }
         Ok(())
@@ -698,6 +681,13 @@ impl Gyro {
     /// reference the exponential propagation is checked against). No effect on the carrier.
     pub fn set_exponential_propagation(&mut self, on: bool) {
         self.exponential = on;
+    }
+
+    /// The work the last [`advance_within`](Self::advance_within) spent (completed or not),
+    /// in units of one right-hand-side evaluation: [`WORK_UNITS_PER_STEP`] to an internal
+    /// step of its budget (see the module docs of the work budget).
+    pub fn work_spent(&self) -> u64 {
+        self.work.used()
     }
 
     /// Work counters of the envelope fidelity's exponential propagation.

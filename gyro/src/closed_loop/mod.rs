@@ -75,14 +75,19 @@
 //! - `model.rs`: the step model and the two right-hand sides.
 //! - `gyro.rs`: the [`Gyro`] itself — initialization, `advance`, segments, outputs.
 //! - `serialize.rs`: saving and restoring a [`Gyro`].
+//! - `work.rs`: the work budget of a step, what each kind of internal work is charged
+//!   ([`WORK_UNITS_PER_STEP`] units to an internal step).
 //!
-//! In dependency order: `io` ← `model` ← `gyro` ← `serialize`; this file only re-exports.
+//! In dependency order: `io` ← `model` ← `gyro` ← `serialize`, `work` ← `gyro`; this file
+//! only re-exports.
 
 mod gyro;
 mod io;
 mod model;
 mod serialize;
+mod work;
 
 pub use gyro::{Calibrated, Gyro};
 pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 pub use model::{CARRIER_DIM, ENVELOPE_DIM};
+pub use work::{DEFAULT_MAX_INTERNAL_STEPS, WORK_UNITS_PER_STEP};

@@ -1,9 +1,10 @@
 //! Saving and restoring a [`Gyro`] ([`Gyro::serialize`], [`Gyro::deserialize`]): every field a
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
-use super::gyro::{Calibrated, Gyro, NoiseSlot, Work};
+use super::gyro::{Calibrated, Gyro, NoiseSlot};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
+use super::work::Work;
 use crate::device::{Gyroscope, Setting};
 use crate::electronics::{Electronics, PllGains};
 use crate::error::{GyroError, StateFault};

@@ -180,9 +180,20 @@ fn balance<const N: usize>(x: &mut Matrix<N>) -> [f64; N] {
 /// `(φ₁(X), φ₂(X))` of a matrix stored by columns (see the module docs); `None` for a
 /// non-finite `X` or result.
 pub fn phi12<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
+    phi12_counted(x, &mut 0)
+}
+
+/// [`phi12`], adding to `products` the `N × N` matrix products it forms (`TAYLOR_DEGREE + 2`,
+/// and 3 per doubling but the last's 2): a measure of its work that does not depend on the
+/// machine, for callers that budget it (a refresh with `s` doublings costs about `3s`
+/// products more than one without).
+pub fn phi12_counted<const N: usize>(
+    x: &Matrix<N>,
+    products: &mut u64,
+) -> Option<(Matrix<N>, Matrix<N>)> {
     let mut xb = *x;
     let d = balance(&mut xb);
-    let (p1, p2) = phi12_balanced(&xb)?;
+    let (p1, p2) = phi12_balanced(&xb, products)?;
     // φ(X) = D φ(D⁻¹ X D) D⁻¹: entry (i, j) times d_i / d_j.
     let undo = |f: &Matrix<N>| -> Matrix<N> {
         std::array::from_fn(|j| std::array::from_fn(|i| f[j][i] * d[i] / d[j]))
@@ -190,7 +201,10 @@ pub fn phi12<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
     Some((undo(&p1), undo(&p2)))
 }
 
-fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
+fn phi12_balanced<const N: usize>(
+    x: &Matrix<N>,
+    products: &mut u64,
+) -> Option<(Matrix<N>, Matrix<N>)> {
     let norm = norm_1(x);
     if !norm.is_finite() {
         return None;
@@ -200,6 +214,7 @@ fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>
     } else {
         0
     };
+    *products += (TAYLOR_DEGREE + 2) as u64 + (3 * s as u64).saturating_sub(1);
     let xs = lin(0.5f64.powi(s), x, 0.0, x);
     let eye = identity();
     // 1/(k+2)! for k = 0..=TAYLOR_DEGREE.
@@ -297,6 +312,20 @@ pub struct ExponentialEuler<const N: usize> {
     pub cooldown: u32,
     /// Work counters.
     pub stats: ExponentialStats,
+    /// Right-hand-side evaluations and matrix products of the `φ`s so far: the work done,
+    /// counted the same on any machine (for a caller's work budget; not part of a state).
+    pub work: ExponentialWork,
+}
+
+/// Work an [`ExponentialEuler`] has done, in operations whose cost does not vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExponentialWork {
+    /// Evaluations of `f` (steps and difference Jacobians).
+    pub rhs_evals: u64,
+    /// `N × N` matrix products formed for the `φ`s ([`phi12_counted`]).
+    pub matrix_products: u64,
+    /// Step attempts (each also about four matrix–vector products).
+    pub attempts: u64,
 }
 
 impl<const N: usize> ExponentialEuler<N> {
@@ -327,6 +356,7 @@ impl<const N: usize> ExponentialEuler<N> {
             rtol,
             cooldown: 0,
             stats: ExponentialStats::default(),
+            work: ExponentialWork::default(),
         })
     }
 
@@ -363,6 +393,7 @@ impl<const N: usize> ExponentialEuler<N> {
             yp[j] += dj;
             ym[j] -= dj;
             let (fp, fm) = (Self::eval(sys, tau0, &yp), Self::eval(sys, tau0, &ym));
+            self.work.rhs_evals += 2;
             for i in 0..N {
                 l[j][i] = (fp[i] - fm[i]) / (yp[j] - ym[j]);
             }
@@ -373,7 +404,7 @@ impl<const N: usize> ExponentialEuler<N> {
                 x[j][i] = h * l[j][i] * self.atol[j] / self.atol[i];
             }
         }
-        self.operator = match phi12(&x) {
+        self.operator = match phi12_counted(&x, &mut self.work.matrix_products) {
             Some((f1, f2)) => {
                 let unscale = |f: &Matrix<N>| -> Matrix<N> {
                     std::array::from_fn(|j| {
@@ -472,6 +503,8 @@ impl<const N: usize> ExponentialEuler<N> {
             }
             loop {
                 if self.operator.h == h {
+                    self.work.attempts += 1;
+                    self.work.rhs_evals += 2 + u64::from(time_varying);
                     if let Attempt::Accepted { y, .. } = self.attempt(sys, tau0, y0, time_varying) {
                         accepted = Some(y);
                         break;
