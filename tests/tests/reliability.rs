@@ -113,27 +113,86 @@ fn assert_outputs_never_non_finite_with_ok(inst: &Instance, what: &str) {
     }
 }
 
-/// `fmi2DoStep(0, 1e300)` with no stop time returns fmi2Discard within a second on each
-/// fidelity, with and without noise, and on the vehicle; the time reached is what
-/// `fmi2LastSuccessfulTime` reports and the message names the budget.
+/// `fmi2DoStep(0, h)` with no stop time and a step far beyond the default work budget
+/// returns fmi2Discard within a second on each fidelity, with and without noise, in the
+/// configurations whose internal work is the most expensive (a 1 kHz noise grid: operator
+/// builds; the same at f0 = 1e8: adaptive fallbacks; a 1 MHz grid: segments), and on the
+/// vehicle, also stiff; the time reached is what `fmi2LastSuccessfulTime` reports and the
+/// message names the budget. The 1000 s envelope steps get past the first check (their
+/// substeps' least cost fits the budget) and run out of it on the way.
 #[test]
 fn huge_steps_return_discard_within_the_work_budget() {
     type Setup = fn(&Instance);
-    let cases: [(&str, &'static Fmu, Setup); 5] = [
-        ("envelope", gyro_fmu(), |_| {}),
-        ("envelope noise", gyro_fmu(), |i| {
-            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-        }),
-        ("carrier", gyro_fmu(), |i| {
-            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-        }),
-        ("carrier noise", gyro_fmu(), |i| {
-            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-        }),
-        ("vehicle", vehicle_fmu(), |_| {}),
+    let cases: [(&str, &'static Fmu, Setup, f64); 10] = [
+        ("envelope", gyro_fmu(), |_| {}, 1e300),
+        ("envelope 1000 s", gyro_fmu(), |_| {}, 1000.0),
+        (
+            "envelope noise",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+            },
+            1e300,
+        ),
+        (
+            "envelope noise 1 kHz",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+                assert_eq!(set_real(i, "noise_sample_rate", 1e3), FMI2_OK);
+            },
+            1000.0,
+        ),
+        (
+            "envelope noise 1 kHz, f0 1e8",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+                assert_eq!(set_real(i, "noise_sample_rate", 1e3), FMI2_OK);
+                assert_eq!(set_real(i, "f0", 1e8), FMI2_OK);
+            },
+            1000.0,
+        ),
+        (
+            "envelope noise 1 MHz",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+                assert_eq!(set_real(i, "noise_sample_rate", 1e6), FMI2_OK);
+            },
+            1000.0,
+        ),
+        (
+            "carrier",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
+            },
+            1e300,
+        ),
+        (
+            "carrier noise",
+            gyro_fmu(),
+            |i| {
+                assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
+                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
+            },
+            1e300,
+        ),
+        ("vehicle", vehicle_fmu(), |_| {}, 1e300),
+        (
+            "vehicle stiff",
+            vehicle_fmu(),
+            |i| {
+                assert_eq!(set_real(i, "mass", 1.0), FMI2_OK);
+                assert_eq!(set_real(i, "yaw_inertia", 1.0), FMI2_OK);
+                assert_eq!(set_real(i, "cornering_stiffness_front", 1e8), FMI2_OK);
+                assert_eq!(set_real(i, "cornering_stiffness_rear", 1e8), FMI2_OK);
+            },
+            1e300,
+        ),
     ];
-    for (what, fmu, setup) in cases {
+    for (what, fmu, setup, h) in cases {
         // The whole session on a watchdogged thread (an instance stays on its thread).
         let (status, elapsed, reached, msgs) = within(Duration::from_secs(20), move || {
             let inst = staged(fmu, 0.0, |i| {
@@ -142,7 +201,7 @@ fn huge_steps_return_discard_within_the_work_budget() {
             });
             assert_eq!(exit(&inst), FMI2_OK);
             let start = Instant::now();
-            let s = inst.raw_step(0.0, 1e300);
+            let s = inst.raw_step(0.0, h);
             let elapsed = start.elapsed();
             (
                 s,
@@ -151,12 +210,12 @@ fn huge_steps_return_discard_within_the_work_budget() {
                 inst.take_messages(),
             )
         });
-        eprintln!("{what}: fmi2DoStep(0, 1e300) = {status} after {elapsed:?}");
+        eprintln!("{what}: fmi2DoStep(0, {h:e}) = {status} after {elapsed:?}");
         assert_eq!(status, FMI2_DISCARD, "{what}");
         assert!(elapsed < Duration::from_secs(1), "{what}: {elapsed:?}");
         let (s, t) = reached;
         assert_eq!(s, FMI2_OK, "{what}");
-        assert!((0.0..1e300).contains(&t), "{what}: reached {t}");
+        assert!((0.0..h).contains(&t), "{what}: reached {t}");
         assert!(
             msgs.iter().any(|m| m.message.contains("internal steps")),
             "{what}: {msgs:?}"

@@ -960,4 +960,50 @@ mod tests {
         };
         assert!(Vehicle::new(VehicleParams::default(), s, 1e-8, 0.0).is_err());
     }
+
+    /// A step beyond the work budget, on the default vehicle, a stiff one (1 kg, 1 kg m²,
+    /// 1e8 N/rad tyres at 0.1 m/s) and a lane change of 100 Hz (an integrator call per
+    /// breakpoint), fails with `WorkLimit` having spent its budget (in evaluations) and no
+    /// more than one integrator call's overrun (its set-up, initial step and last attempt),
+    /// the same units on every run.
+    #[test]
+    fn a_step_beyond_the_budget_stops_having_spent_it() {
+        let stiff = VehicleParams {
+            mass: 1.0,
+            yaw_inertia: 1.0,
+            cornering_stiffness_front: 1e8,
+            cornering_stiffness_rear: 1e8,
+            speed: 0.1,
+            ..VehicleParams::default()
+        };
+        let fast = Steering {
+            frequency: 100.0,
+            dwell: 0.0,
+            start_time: 0.0,
+            ..Steering::default()
+        };
+        let budget = 20_000;
+        let units = budget * EVALUATIONS_PER_STEP;
+        for (what, p, s) in [
+            ("default", VehicleParams::default(), Steering::default()),
+            ("stiff", stiff, Steering::default()),
+            ("100 Hz lane change", VehicleParams::default(), fast),
+        ] {
+            let run = || {
+                let mut v = Vehicle::new(p, s, 1e-8, 0.0).unwrap();
+                let e = v.advance_within(1e6, budget).unwrap_err();
+                (e.to_string(), v.work_spent, v.t)
+            };
+            let (e, spent, t) = run();
+            assert!(e.contains("internal steps"), "{what}: {e}");
+            assert!(t < 1e6, "{what}: {t}");
+            // The last call stops when what is left pays for no attempt: less than its
+            // set-up and one attempt is left; a rejected attempt evaluates 11, not 12.
+            let slack = EVALUATIONS_PER_CALL + EVALUATIONS_PER_STEP;
+            assert!(12 * (spent + slack) >= 11 * units, "{what}: {spent} of {units}");
+            let overrun = EVALUATIONS_PER_CALL + 2 + EVALUATIONS_PER_STEP;
+            assert!(spent <= units + overrun, "{what}: {spent} of {units}");
+            assert_eq!(run(), (e, spent, t), "{what}");
+        }
+    }
 }

@@ -593,7 +593,6 @@ impl Session {
             _ => Some(false),
         };
         if !c.is_null() {
-            t.freed.retain(|&p| p != c);
             t.live.push(Inst {
                 c,
                 name,

@@ -91,15 +91,16 @@ impl Session {
     pub(super) fn foreign_call(&mut self, ti: usize) {
         let other = (ti + 1) % self.targets.len();
         let t = &self.targets[ti];
-        let freed: Vec<Fmi2Component> = t
-            .freed
-            .iter()
-            .copied()
-            .filter(|&p| !t.live.iter().any(|i| i.c == p))
-            .collect();
+        // The freed instances by the order they were freed, whatever their addresses: the
+        // choices depend on the seed alone (a run replays exactly); one whose address a
+        // live instance took again is called as NULL instead (no draw depends on it).
+        let freed = t.freed.clone();
         let variant = self.rng.weighted(&[25, 30, 15, 15, 15]);
         let (c, what): (Fmi2Component, &str) = match variant {
-            1 if !freed.is_empty() => (*self.rng.pick(&freed), "a freed instance"),
+            1 if !freed.is_empty() => match *self.rng.pick(&freed) {
+                p if t.live.iter().any(|i| i.c == p) => (ptr::null_mut(), "NULL"),
+                p => (p, "a freed instance"),
+            },
             2 | 3 => {
                 let mut b = Box::new([0u64; 32]);
                 if let (3, Some(live)) = (variant, t.live.first()) {

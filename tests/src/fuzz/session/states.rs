@@ -21,14 +21,14 @@ const MAX_BUFS: usize = 8;
 /// a forged copy (in memory of the fuzzer's own).
 fn bad_state(s: &mut Session, ti: usize) -> Fmi2FmuState {
     let t = &s.targets[ti];
-    let dead: Vec<Fmi2FmuState> = t
-        .dead_states
-        .iter()
-        .copied()
-        .filter(|&p| !t.is_live_state(p))
-        .collect();
+    // By the order they were freed, whatever their addresses (the draws depend on the seed
+    // alone); one whose address a live state took again is passed as NULL instead.
+    let dead = t.dead_states.clone();
     match s.rng.below(3) {
-        0 if !dead.is_empty() => *s.rng.pick(&dead),
+        0 if !dead.is_empty() => match *s.rng.pick(&dead) {
+            p if s.targets[ti].is_live_state(p) => ptr::null_mut(),
+            p => p,
+        },
         1 => {
             let mut b = Box::new([0u64; 32]);
             b[0] = s.rng.next_u64();
