@@ -113,6 +113,14 @@ fn assert_outputs_never_non_finite_with_ok(inst: &Instance, what: &str) {
     }
 }
 
+/// A start value an instance is staged with.
+#[derive(Debug, Clone, Copy)]
+enum Set {
+    Bool(bool),
+    Int(i32),
+    Real(f64),
+}
+
 /// `fmi2DoStep(0, h)` with no stop time and a step far beyond the default work budget
 /// returns fmi2Discard within a second on each fidelity, with and without noise, in the
 /// configurations whose internal work is the most expensive (a 1 kHz noise grid: operator
@@ -122,81 +130,48 @@ fn assert_outputs_never_non_finite_with_ok(inst: &Instance, what: &str) {
 /// substeps' least cost fits the budget) and run out of it on the way.
 #[test]
 fn huge_steps_return_discard_within_the_work_budget() {
-    type Setup = fn(&Instance);
-    let cases: [(&str, &'static Fmu, Setup, f64); 10] = [
-        ("envelope", gyro_fmu(), |_| {}, 1e300),
-        ("envelope 1000 s", gyro_fmu(), |_| {}, 1000.0),
-        (
-            "envelope noise",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-            },
-            1e300,
-        ),
-        (
-            "envelope noise 1 kHz",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-                assert_eq!(set_real(i, "noise_sample_rate", 1e3), FMI2_OK);
-            },
-            1000.0,
-        ),
+    use Set::{Bool, Int, Real};
+    let noise = ("noise", Bool(true));
+    let carrier = ("fidelity", Int(2));
+    let grid = |hz| ("noise_sample_rate", Real(hz));
+    let stiff = [
+        ("mass", Real(1.0)),
+        ("yaw_inertia", Real(1.0)),
+        ("cornering_stiffness_front", Real(1e8)),
+        ("cornering_stiffness_rear", Real(1e8)),
+    ];
+    let (g, v) = (gyro_fmu(), vehicle_fmu());
+    // What, on which FMU, staged with which values, the step.
+    type Case = (&'static str, &'static Fmu, Vec<(&'static str, Set)>, f64);
+    let cases: Vec<Case> = vec![
+        ("envelope", g, vec![], 1e300),
+        ("envelope 1000 s", g, vec![], 1000.0),
+        ("envelope noise", g, vec![noise], 1e300),
+        ("envelope noise 1 kHz", g, vec![noise, grid(1e3)], 1000.0),
         (
             "envelope noise 1 kHz, f0 1e8",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-                assert_eq!(set_real(i, "noise_sample_rate", 1e3), FMI2_OK);
-                assert_eq!(set_real(i, "f0", 1e8), FMI2_OK);
-            },
+            g,
+            vec![noise, grid(1e3), ("f0", Real(1e8))],
             1000.0,
         ),
-        (
-            "envelope noise 1 MHz",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-                assert_eq!(set_real(i, "noise_sample_rate", 1e6), FMI2_OK);
-            },
-            1000.0,
-        ),
-        (
-            "carrier",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-            },
-            1e300,
-        ),
-        (
-            "carrier noise",
-            gyro_fmu(),
-            |i| {
-                assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-                assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-            },
-            1e300,
-        ),
-        ("vehicle", vehicle_fmu(), |_| {}, 1e300),
-        (
-            "vehicle stiff",
-            vehicle_fmu(),
-            |i| {
-                assert_eq!(set_real(i, "mass", 1.0), FMI2_OK);
-                assert_eq!(set_real(i, "yaw_inertia", 1.0), FMI2_OK);
-                assert_eq!(set_real(i, "cornering_stiffness_front", 1e8), FMI2_OK);
-                assert_eq!(set_real(i, "cornering_stiffness_rear", 1e8), FMI2_OK);
-            },
-            1e300,
-        ),
+        ("envelope noise 1 MHz", g, vec![noise, grid(1e6)], 1000.0),
+        ("carrier", g, vec![carrier], 1e300),
+        ("carrier noise", g, vec![carrier, noise], 1e300),
+        ("vehicle", v, vec![], 1e300),
+        ("vehicle stiff", v, stiff.to_vec(), 1e300),
     ];
-    for (what, fmu, setup, h) in cases {
+    for (what, fmu, settings, h) in cases {
         // The whole session on a watchdogged thread (an instance stays on its thread).
         let (status, elapsed, reached, msgs) = within(Duration::from_secs(20), move || {
             let inst = staged(fmu, 0.0, |i| {
-                setup(i);
+                for (name, value) in settings {
+                    let status = match value {
+                        Bool(b) => set_bool(i, name, b),
+                        Int(n) => set_int(i, name, n),
+                        Real(x) => set_real(i, name, x),
+                    };
+                    assert_eq!(status, FMI2_OK, "{name}");
+                }
                 FMI2_OK
             });
             assert_eq!(exit(&inst), FMI2_OK);

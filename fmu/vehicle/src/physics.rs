@@ -1000,7 +1000,10 @@ mod tests {
             // The last call stops when what is left pays for no attempt: less than its
             // set-up and one attempt is left; a rejected attempt evaluates 11, not 12.
             let slack = EVALUATIONS_PER_CALL + EVALUATIONS_PER_STEP;
-            assert!(12 * (spent + slack) >= 11 * units, "{what}: {spent} of {units}");
+            assert!(
+                12 * (spent + slack) >= 11 * units,
+                "{what}: {spent} of {units}"
+            );
             let overrun = EVALUATIONS_PER_CALL + 2 + EVALUATIONS_PER_STEP;
             assert!(spent <= units + overrun, "{what}: {spent} of {units}");
             assert_eq!(run(), (e, spent, t), "{what}");
