@@ -15,6 +15,8 @@
 //!   `K φ = ω² M φ`, mass-normalized modes, and state-space modes for general damping.
 //! - [`noise`]: seeded, restorable white, random-walk and flicker noise sources with exact
 //!   discretization on a fixed sample grid.
+//! - [`subnormal`]: a guard that flushes subnormal numbers to zero for the length of a
+//!   computation (a decaying state costs what any other does).
 //! - [`allan`]: overlapping Allan deviation with confidence intervals, and the IEEE 952 reads of
 //!   angle random walk, bias instability and rate random walk.
 //!
@@ -31,3 +33,4 @@ pub mod linalg;
 pub mod modal;
 pub mod noise;
 pub mod ode;
+pub mod subnormal;

@@ -42,6 +42,7 @@
 //! integrator's step size carries over between steps and is reset at breakpoints.
 
 use solver::ode::{Dop853, Integrator, OdeError, OdeSystem, Options, StepMemory, Tolerance};
+use solver::subnormal::FlushSubnormals;
 
 /// Why a vehicle could not be built or stepped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -604,6 +605,8 @@ impl Vehicle {
     ) -> Result<usize, VehicleError> {
         let (bps, nbp) = self.steering.breakpoints();
         let mut crossed = 0;
+        // A vehicle coming to rest must not cost a hundred times more.
+        let _flush = FlushSubnormals::new();
         let budget = max_internal_steps.saturating_mul(EVALUATIONS_PER_STEP);
         let mut left = budget;
         self.work_spent = 0;

@@ -19,6 +19,7 @@ use crate::noise_model::{force_factor, NoiseBank};
 use crate::params::DeviceParams;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, OdeError, OdeSystem, Options, StepMemory, Tolerance};
+use solver::subnormal::FlushSubnormals;
 use std::f64::consts::TAU;
 
 /// Longest exponential substep of the envelope fidelity (s).
@@ -465,6 +466,8 @@ impl Gyro {
     /// and its operator builds) during which it ran out.
     pub fn advance_within(&mut self, h: f64, max_internal_steps: u64) -> Result<(), GyroError> {
         self.work = Work::steps(max_internal_steps);
+        // A state decaying to nothing (the drive off) must not cost a hundred times more.
+        let _flush = FlushSubnormals::new();
         GyroError::check_positive("step size", h)?;
         self.inputs.at(&self.d_inputs, h).validate()?;
         self.mech_cache = Some(self.mech_for(&self.inputs)?);
