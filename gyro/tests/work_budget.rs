@@ -168,3 +168,26 @@ fn ordinary_steps_spend_a_small_fraction_of_the_default_budget() {
         assert!(share <= fraction, "{what}: {share}");
     }
 }
+
+/// With the drive switched off the resonator decays without bound, through the subnormal
+/// range where arithmetic is about a hundred times slower: a step flushes subnormals to
+/// zero, so no output is ever subnormal (each is normal or zero) while the amplitude
+/// decays past `f64::MIN_POSITIVE` (1 ms steps to 0.6 s: from ~1e-9 A at a time constant of
+/// 0.64 ms it crosses the subnormal range between 0.44 s and 0.47 s).
+#[test]
+fn a_decaying_state_never_turns_subnormal() {
+    let mut g = Gyro::new(GyroConfig::default(), Inputs::default()).unwrap();
+    g.set_input(Input::DriveVoltage, 0.0).unwrap();
+    for k in 0..600 {
+        g.advance_within(1e-3, DEFAULT_MAX_INTERNAL_STEPS).unwrap();
+        let o = g.outputs();
+        for (name, v) in [
+            ("i_drive_amplitude", o.i_drive_amplitude),
+            ("i_sense_inphase", o.i_sense_inphase),
+            ("i_sense_quadrature", o.i_sense_quadrature),
+            ("i_drive", o.i_drive),
+        ] {
+            assert!(!v.is_subnormal(), "step {k}: {name} = {v:e}");
+        }
+    }
+}
