@@ -12,6 +12,8 @@
 //! - `eigengyro demo [--fmu-dir DIR] [--out DIR] [--set INSTANCE.NAME=VALUE ...]`: the
 //!   lane change, VehicleYaw -> EigenGyro through the master, with a CSV, a plot and a
 //!   summary of the gyro's error.
+//! - `eigengyro bench [--json]`: the envelope closed loop's cost per 1 ms step against its
+//!   exact-LTI limit, set-up, FMI-layer overhead and memory per instance.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
 //!
@@ -55,6 +57,10 @@ enum Command {
     /// DIR/figures.json. The full report runs two simulated hours in parallel (release build
     /// recommended); --quick shortens every run (tolerances then not claimed).
     Report(commands::report::Args),
+    /// Measure the envelope closed loop per 1 ms step (noise off and on) against its exact-LTI
+    /// limit in the same process, the set-up, the FMI layer's overhead and the memory of one
+    /// instance (medians over interleaved rounds).
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +73,7 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::run(&a),
         Command::Demo(a) => commands::demo::run(&a),
         Command::Report(a) => commands::report::run(&a),
+        Command::Bench(a) => commands::bench::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

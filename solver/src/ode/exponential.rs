@@ -114,9 +114,9 @@ fn matmul<const N: usize>(a: &Matrix<N>, b: &Matrix<N>) -> Matrix<N> {
     c
 }
 
-/// `a x`.
+/// `a x` (the product every propagation step of this module and of its users makes).
 #[inline]
-fn matvec<const N: usize>(a: &Matrix<N>, x: &[f64; N]) -> [f64; N] {
+pub fn matvec<const N: usize>(a: &Matrix<N>, x: &[f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
     for (ak, &xk) in a.iter().zip(x) {
         for (yi, &aik) in y.iter_mut().zip(ak) {
