@@ -374,7 +374,7 @@ fn fmu_overhead_pct(
     let last = g.outputs().rate_estimate;
     if out[0] != last {
         return Err(format!(
-            "rate_estimate via {} ({:e}) differs from the direct Gyro's ({last:e}): not the same work",
+            "rate_estimate via {} ({:e}) differs from the direct Gyro's ({last:e}): not the same work (a package of another build? run `cargo xtask fmu`)",
             path.display(),
             out[0]
         )

@@ -3,6 +3,7 @@
 //! segments, the envelope fidelity's exponential substeps and their adaptive fallback, the
 //! carrier fidelity's integration, roll-back on failure), and the outputs.
 
+use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
     dot_c, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
@@ -58,6 +59,9 @@ pub struct Gyro {
     /// The step's device matrices for the last temperature and setting seen by
     /// [`advance`](Self::advance) (derived data: not serialized, rebuilt on demand).
     pub(super) mech_cache: Option<MechCache>,
+    /// The envelope fidelity's held-coefficient fast path (its operators are derived data:
+    /// not serialized, rebuilt bit for bit from their keys).
+    pub(super) fast: FastPath,
 }
 
 /// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
@@ -266,6 +270,7 @@ impl Gyro {
             exponential: true,
             noise,
             mech_cache: None,
+            fast: FastPath::new(),
         })
     }
 
@@ -428,6 +433,7 @@ impl Gyro {
         let model = self.step_model()?;
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
+        let fast0 = self.fast.stats;
         let mut saved: Option<Operator<ENVELOPE_DIM>> = None;
         let mut slot = self.noise.take();
         if let Some(s) = &mut slot {
@@ -441,6 +447,7 @@ impl Gyro {
             let p = &mut self.propagator;
             p.cooldown = cooldown0;
             p.stats = stats0;
+            self.fast.stats = fast0;
             if let Some(c) = saved {
                 p.operator = c;
             }
@@ -477,7 +484,7 @@ impl Gyro {
     ) -> Result<(), GyroError> {
         let Some(b) = bank else {
             let terms = (model.noise, model.electronics);
-            return self.segment(model, terms, 0.0, h, h, y, saved);
+            return self.segment(model, terms, None, 0.0, h, h, y, saved);
         };
         let hn = b.sample_period();
         // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
@@ -497,8 +504,11 @@ impl Gyro {
                 let hs = if b.pos == 0.0 { hn } else { to_end };
                 (tau0 + hs, hs, true)
             };
-            let terms = model.noise_terms(&b.held(), sf);
-            self.segment(model, terms, tau0, tau1, hs, y, saved)?;
+            let held = b.held();
+            let terms = model.noise_terms(&held, sf);
+            // A whole grid interval (length h_n exactly) may take the fast path.
+            let whole = (hs == hn).then_some(held.phase_sin_cos);
+            self.segment(model, terms, whole, tau0, tau1, hs, y, saved)?;
             if completes {
                 b.next()?;
             } else {
@@ -512,11 +522,15 @@ impl Gyro {
     }
 
     /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` and the noise `terms` held.
+    /// `interval` is `Some((sin φ_n, cos φ_n))` (the interval's phase jitter) when the segment
+    /// is a whole noise-grid interval; without noise every segment is eligible for the fast
+    /// path.
     #[allow(clippy::too_many_arguments)]
     fn segment(
         &mut self,
         model: &StepModel,
         terms: (NoiseTerms, Loop),
+        interval: Option<(f64, f64)>,
         tau0: f64,
         tau1: f64,
         hs: f64,
@@ -536,6 +550,13 @@ impl Gyro {
                         .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
+                    let noisy = self.noise.is_some();
+                    if (!noisy || interval.is_some())
+                        && self.fast_interval(model, &terms.0, interval, tau0, hs, &mut ye)
+                    {
+                        y[..ENVELOPE_DIM].copy_from_slice(&ye);
+                        return Ok(());
+                    }
                     let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
                     let hss = hs / n;
                     for k in 0..n as usize {
@@ -554,6 +575,59 @@ impl Gyro {
             }
         }
         Ok(())
+    }
+
+    /// The fast path over `[τ₀, τ₀ + hs]` (see [`fast`](super::fast)): `true` with `y`
+    /// advanced, or `false` with `y` untouched when it is off, not applicable (drive voltage
+    /// varying within the step) or its remainder bound declines.
+    fn fast_interval(
+        &mut self,
+        model: &StepModel,
+        noise: &NoiseTerms,
+        phase: Option<(f64, f64)>,
+        tau0: f64,
+        hs: f64,
+        y: &mut [f64; ENVELOPE_DIM],
+    ) -> bool {
+        let Some(cache) = self.mech_cache.as_ref() else {
+            return false;
+        };
+        if !self.fast.enabled || model.d_inputs.drive_voltage != 0.0 {
+            return false;
+        }
+        let (u, d) = (&model.inputs, &model.d_inputs);
+        let (rate0, rate1) = if d.rate == 0.0 {
+            (u.rate, u.rate)
+        } else {
+            (u.rate + d.rate * tau0, u.rate + d.rate * (tau0 + hs))
+        };
+        let key = Key {
+            temperature: u.temperature,
+            setting: cache.setting,
+            drive_voltage: u.drive_voltage,
+            rate_ref: FastPath::rate_ref(0.5 * (rate0 + rate1)),
+            h: hs,
+        };
+        let cx = Context {
+            model,
+            omega_lock: self.cal.omega_lock,
+            atol: self.propagator.atol(),
+            rtol: self.propagator.rtol(),
+        };
+        let n = phase.map(|p| IntervalNoise::new(noise, p));
+        self.fast.step(&key, &cx, y, rate0, rate1, n.as_ref())
+    }
+
+    /// Choose whether the envelope fidelity takes the held-coefficient fast path where its
+    /// remainder bound allows (`true`, the default) or always the exponential/adaptive path
+    /// (`false`, the reference the fast path is checked against).
+    pub fn set_fast_propagation(&mut self, on: bool) {
+        self.fast.enabled = on;
+    }
+
+    /// Work counters of the envelope fidelity's fast path.
+    pub fn fast_stats(&self) -> FastStats {
+        self.fast.stats
     }
 
     /// One exponential substep `[t₀, t₀ + hs]` of the envelope fidelity (see the module docs),

@@ -76,11 +76,13 @@
 //!
 //! In dependency order: `io` ← `model` ← `gyro` ← `serialize`; this file only re-exports.
 
+mod fast;
 mod gyro;
 mod io;
 mod model;
 mod serialize;
 
+pub use fast::FastStats;
 pub use gyro::{Calibrated, Gyro};
 pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs, INPUT_RANGES};
 pub use model::{CARRIER_DIM, ENVELOPE_DIM};

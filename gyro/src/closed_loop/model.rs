@@ -284,7 +284,27 @@ impl OdeSystem for EnvelopeOde<'_> {
         let mech = s.mech_at(&u);
         let theta = Loop::theta(y);
         let omega = e.omega_at(y, theta);
-        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force);
+        s.envelope_rhs(&mech, &u, e, n, y, theta, omega, dydt);
+    }
+}
+
+impl StepModel {
+    /// The envelope right-hand side at `y` with the phase detector output `θ` and the NCO
+    /// frequency `ω` given (for [`EnvelopeOde`] those of `y`; the held-coefficient fast path
+    /// also evaluates it with `θ`, `ω` and the inputs apart, for its linearization).
+    #[inline(always)]
+    pub(super) fn envelope_rhs(
+        &self,
+        mech: &Mech,
+        u: &Inputs,
+        e: &Loop,
+        n: &NoiseTerms,
+        y: &[f64],
+        theta: f64,
+        omega: f64,
+        dydt: &mut [f64],
+    ) {
+        let (vel, dq) = self.envelope_velocity(mech, u, omega, y, n.force);
         let d = dot_c(mech.cd, vel);
         let sv = dot_c(mech.cs, vel) + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);

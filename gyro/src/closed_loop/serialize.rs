@@ -1,6 +1,7 @@
 //! Saving and restoring a [`Gyro`] ([`Gyro::serialize`], [`Gyro::deserialize`]): every field a
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
+use super::fast::FastPath;
 use super::gyro::{Calibrated, Gyro, NoiseSlot};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
@@ -281,6 +282,7 @@ impl Gyro {
             exponential,
             noise: bank,
             mech_cache: None,
+            fast: FastPath::new(),
         })
     }
 }

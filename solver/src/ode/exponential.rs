@@ -229,6 +229,68 @@ fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>
     ok.then_some((p1, p2))
 }
 
+/// `X = h S⁻¹ L S` with `S = diag(scale)` and its `(φ₁(X), φ₂(X))` ([`phi12`]): the `φ`s of
+/// `hL` in the coordinates scaled by `scale` (the tolerance scales), where their Taylor and
+/// doubling arithmetic is balanced.
+fn scaled_phi12<const N: usize>(
+    l: &Matrix<N>,
+    h: f64,
+    scale: &[f64; N],
+) -> Option<(Matrix<N>, Matrix<N>, Matrix<N>)> {
+    let x: Matrix<N> =
+        std::array::from_fn(|j| std::array::from_fn(|i| h * l[j][i] * scale[j] / scale[i]));
+    let (f1, f2) = phi12(&x)?;
+    Some((x, f1, f2))
+}
+
+/// `h S F S⁻¹`: a scaled `φ` back in the original coordinates, times `h`.
+fn unscale_times_h<const N: usize>(f: &Matrix<N>, h: f64, scale: &[f64; N]) -> Matrix<N> {
+    std::array::from_fn(|j| std::array::from_fn(|i| h * f[j][i] * scale[i] / scale[j]))
+}
+
+/// The exact discretization of `x' = L x + b(τ)` over a step `h`: the transition matrix
+/// `Φ = e^{hL}` and `P₁ = hφ₁(hL)`, `P₂ = hφ₂(hL)`, so that for an input linear in time,
+/// `b(τ) = b₀ + (b₁ − b₀) τ/h`,
+///
+/// ```text
+/// x(h) = Φ x(0) + P₁ b₀ + P₂ (b₁ − b₀)
+/// ```
+///
+/// exactly (`∫₀ʰ e^{(h−s)L} ds = hφ₁(hL)`, `∫₀ʰ e^{(h−s)L} s ds = h²φ₂(hL)`). Computed as the
+/// [`ExponentialEuler`]'s operator is, in coordinates scaled by `scale` (`Φ = I + X φ₁(X)`
+/// there), with its relative error (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discretization<const N: usize> {
+    /// Step `h`.
+    pub h: f64,
+    /// `Φ = e^{hL}` (by columns).
+    pub phi: Matrix<N>,
+    /// `P₁ = hφ₁(hL)`.
+    pub p1: Matrix<N>,
+    /// `P₂ = hφ₂(hL)`.
+    pub p2: Matrix<N>,
+}
+
+impl<const N: usize> Discretization<N> {
+    /// The discretization of `L` over `h` in the coordinates of `scale` (each > 0); `None`
+    /// when the `φ`s are not finite.
+    pub fn new(l: &Matrix<N>, h: f64, scale: &[f64; N]) -> Option<Self> {
+        let (x, f1, f2) = scaled_phi12(l, h, scale)?;
+        let mut e = matmul(&x, &f1);
+        for (i, col) in e.iter_mut().enumerate() {
+            col[i] += 1.0;
+        }
+        // Φ = S e^X S⁻¹ (no factor h).
+        let phi = std::array::from_fn(|j| std::array::from_fn(|i| e[j][i] * scale[i] / scale[j]));
+        Some(Discretization {
+            h,
+            phi,
+            p1: unscale_times_h(&f1, h, scale),
+            p2: unscale_times_h(&f2, h, scale),
+        })
+    }
+}
+
 /// Work counters of an [`ExponentialEuler`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ExponentialStats {
@@ -356,7 +418,6 @@ impl<const N: usize> ExponentialEuler<N> {
             return;
         }
         let mut l = zero();
-        let mut x = zero();
         for j in 0..N {
             let dj = FD_REL * self.atol[j] / self.rtol;
             let (mut yp, mut ym) = (*y0, *y0);
@@ -367,26 +428,13 @@ impl<const N: usize> ExponentialEuler<N> {
                 l[j][i] = (fp[i] - fm[i]) / (yp[j] - ym[j]);
             }
         }
-        // Scaled: X = h S⁻¹ L S with S = diag(atol) (the tolerance scales).
-        for j in 0..N {
-            for i in 0..N {
-                x[j][i] = h * l[j][i] * self.atol[j] / self.atol[i];
-            }
-        }
-        self.operator = match phi12(&x) {
-            Some((f1, f2)) => {
-                let unscale = |f: &Matrix<N>| -> Matrix<N> {
-                    std::array::from_fn(|j| {
-                        std::array::from_fn(|i| h * f[j][i] * self.atol[i] / self.atol[j])
-                    })
-                };
-                Operator {
-                    h,
-                    l,
-                    p1: unscale(&f1),
-                    p2: unscale(&f2),
-                }
-            }
+        self.operator = match scaled_phi12(&l, h, &self.atol) {
+            Some((_, f1, f2)) => Operator {
+                h,
+                l,
+                p1: unscale_times_h(&f1, h, &self.atol),
+                p2: unscale_times_h(&f2, h, &self.atol),
+            },
             None => Operator::empty(),
         };
     }
@@ -547,6 +595,59 @@ mod tests {
         assert!((p1[1][0] - phi.1).abs() < 1e-14, "{} {}", p1[1][0], phi.1);
         assert!((p1[0][1] + phi.1).abs() < 1e-14);
     }
+    /// The discretization of a diagonal system with a rotation–decay block steps an affine
+    /// input linear in time exactly: each diagonal component against the scalar closed form
+    /// `e^{λh} x₀ + (e^{λh} − 1)/λ b₀ + (e^{λh} − 1 − λh)/(λ² h) (b₁ − b₀)`, and the block's
+    /// `Φ` against the exact 2×2 exponential.
+    #[test]
+    fn discretization_is_exact_for_an_affine_input_linear_in_time() {
+        const N: usize = 14;
+        let h = 1e-3;
+        let mut l = zero::<N>();
+        let lambdas: [f64; N] = std::array::from_fn(|i| -50.0 - 700.0 * i as f64);
+        for (i, v) in lambdas.iter().enumerate().skip(2) {
+            l[i][i] = *v;
+        }
+        let (a, b) = (-300.0, 4000.0);
+        l[0][0] = a;
+        l[1][1] = a;
+        l[1][0] = b;
+        l[0][1] = -b;
+        let scale: [f64; N] = std::array::from_fn(|i| 10f64.powi(i as i32 % 5 - 2));
+        let d = Discretization::new(&l, h, &scale).expect("finite");
+        let (x0, b0, b1): ([f64; N], [f64; N], [f64; N]) = (
+            std::array::from_fn(|i| 1.0 + i as f64),
+            std::array::from_fn(|i| 0.5 - i as f64),
+            std::array::from_fn(|i| 2.0 * i as f64),
+        );
+        let p = matvec(&d.phi, &x0);
+        let q1 = matvec(&d.p1, &b0);
+        let db: [f64; N] = std::array::from_fn(|i| b1[i] - b0[i]);
+        let q2 = matvec(&d.p2, &db);
+        for i in 2..N {
+            let z = lambdas[i] * h;
+            let e = z.exp();
+            let exact = e * x0[i]
+                + z.exp_m1() / lambdas[i] * b0[i]
+                + (z.exp_m1() - z) / (lambdas[i] * lambdas[i] * h) * db[i];
+            let got = p[i] + q1[i] + q2[i];
+            assert!(
+                (got - exact).abs() <= 1e-13 * exact.abs().max(1.0),
+                "{i}: {got} vs {exact}"
+            );
+        }
+        // The block [[a, b], [−b, a]]: Φ = e^{ah} [[cos bh, sin bh], [−sin bh, cos bh]].
+        let e = cexp((a * h, b * h));
+        for (got, want) in [
+            (d.phi[0][0], e.0),
+            (d.phi[0][1], -e.1),
+            (d.phi[1][0], e.1),
+            (d.phi[1][1], e.0),
+        ] {
+            assert!((got - want).abs() < 1e-14, "{got} vs {want}");
+        }
+    }
+
     fn cexp(z: (f64, f64)) -> (f64, f64) {
         let r = z.0.exp();
         (r * z.1.cos(), r * z.1.sin())
