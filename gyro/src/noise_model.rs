@@ -197,6 +197,10 @@ pub(crate) struct NoiseBank {
     config: NoiseConfig,
     h: f64,
     decimation: u64,
+    /// The first white-sample index of the next flicker sample (`(k/decimation + 1) ·
+    /// decimation` for the current index `k`), so that a step within one flicker sample
+    /// takes no division.
+    next_flicker: u64,
     /// `[Re F₁, Im F₁, Re F₂, Im F₂, Re N, Im N]`; force parts unit variance, current in A.
     white: [WhiteNoise; 6],
     bias: Option<FlickerNoise>,
@@ -241,6 +245,7 @@ impl NoiseBank {
             config,
             h,
             decimation,
+            next_flicker: decimation,
             white,
             bias,
             phase,
@@ -277,7 +282,13 @@ impl NoiseBank {
         for w in &mut self.white {
             w.advance_to(k)?;
         }
+        if k < self.next_flicker {
+            // Still within the current flicker sample.
+            self.index = k;
+            return Ok(());
+        }
         let kf = k / self.decimation;
+        self.next_flicker = (kf + 1) * self.decimation;
         if let Some(b) = &mut self.bias {
             b.advance_to(kf)?;
         }
@@ -372,6 +383,7 @@ impl NoiseBank {
             at += n;
         }
         let kf = copy.index / copy.decimation;
+        copy.next_flicker = (kf + 1) * copy.decimation;
         let consistent = copy.white.iter().all(|w| w.index() == copy.index)
             && [&copy.bias, &copy.phase]
                 .into_iter()

@@ -93,13 +93,26 @@ impl IntervalNoise {
     }
 }
 /// Cached operators per gyro.
-pub(super) const SLOTS: usize = 8;
-/// Rate quantum of the reference points (rad/s, 3.6 deg/s).
-pub(super) const RATE_BUCKET: f64 = 1.0 / 16.0;
+pub(super) const SLOTS: usize = 16;
+/// Rate quantum of the reference points (rad/s, 1.8 deg/s).
+pub(super) const RATE_BUCKET: f64 = 1.0 / 32.0;
 /// Largest accepted remainder bound at either end of an interval, in tolerance units.
 pub(super) const ACCEPT: f64 = 0.5;
 /// Relative perturbation of the difference Jacobian (as the exponential propagator's).
 const FD_REL: f64 = 6e-6;
+/// The components the Jacobian depends on: the drive phasor (through the phase detector), the
+/// PI integrator (the NCO frequency) and the mechanical phasors (their products with `ω` and
+/// `Ω`). The filters' derivatives, the sense pair and `ψ` enter linearly with constant
+/// coefficients.
+const NONLINEAR: [usize; 7] = [
+    idx::DRIVE,
+    idx::DRIVE + 1,
+    idx::Z,
+    idx::MECH,
+    idx::MECH + 1,
+    idx::MECH + 2,
+    idx::MECH + 3,
+];
 
 /// Work counters of the fast path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -135,8 +148,9 @@ struct Bound {
     tangent: [f64; N],
     /// Along the steady states: `½ D²f[t, t]`, `t = (s, 1)`, per `δΩ²`.
     a_tt: f64,
-    /// The Jacobian's change along `t`, per column `j`, per unit of `|δΩ| |dⱼ|/wⱼ`.
-    a_t: [f64; N],
+    /// The Jacobian's change along `t`, per column `j` of [`NONLINEAR`], per unit of
+    /// `|δΩ| |dⱼ|/wⱼ`.
+    a_t: [f64; 7],
     /// `∂_ω` of the mechanical columns, per unit of `|δω| |dⱼ|/wⱼ`.
     a_q: [f64; 4],
     /// `½ ∂²f/∂ω²` per `δω²`.
@@ -145,8 +159,8 @@ struct Bound {
     a_force: [[f64; 4]; 2],
     /// Per radian of the phase detector's curvature error `e_θ`.
     a_theta: f64,
-    /// `1 / atol`.
-    inv_w: [f64; N],
+    /// `1 / atol` of the [`NONLINEAR`] components.
+    inv_w: [f64; 7],
 }
 
 /// One cached operator.
@@ -174,9 +188,10 @@ pub(super) struct FastPath {
     last: usize,
     next: usize,
     failed: Option<Key>,
-    /// The state part of the bound at the end of the last fast interval (slot, rate bits,
-    /// state bits): the next interval starts there, so it is not computed twice. A pure
-    /// function of what it is keyed by, so results never depend on whether it is present.
+    /// The state part of the bound at the end of the last fast interval, with its slot and
+    /// rate: an interval that continues from that state (the caller says so) does not compute
+    /// it again. A pure function of the state, slot and rate, so results never depend on
+    /// whether it is used.
     memo: Option<Memo>,
     pub(super) stats: FastStats,
 }
@@ -185,7 +200,6 @@ pub(super) struct FastPath {
 struct Memo {
     slot: usize,
     rate: u64,
-    y: [u64; N],
     part: StatePart,
 }
 
@@ -223,25 +237,43 @@ impl FastPath {
 
     /// The reference rate of a rate (rounded to [`RATE_BUCKET`]).
     pub(super) fn rate_ref(rate: f64) -> f64 {
-        (rate / RATE_BUCKET).round() * RATE_BUCKET
+        // Round to the nearest integer (ties to even) by adding and removing 1.5 · 2⁵² (exact
+        // for |x| < 2⁵¹; rates are far below); no libm call.
+        const ROUND: f64 = 6_755_399_441_055_744.0;
+        let x = rate / RATE_BUCKET;
+        if x.abs() < 4.0e15 {
+            ((x + ROUND) - ROUND) * RATE_BUCKET
+        } else {
+            x.round() * RATE_BUCKET
+        }
     }
 
-    /// The operator for `key`, built if needed (`None` if it cannot be built).
-    fn slot(&mut self, key: &Key, cx: &Context) -> Option<usize> {
+    /// Whether the operator of `key` is cached, or known not to build (then
+    /// [`step`](Self::step) declines without trying again).
+    pub(super) fn has(&mut self, key: &Key) -> bool {
+        match self.find(key) {
+            Some(i) => {
+                self.last = i;
+                true
+            }
+            None => self.failed == Some(*key),
+        }
+    }
+
+    fn find(&self, key: &Key) -> Option<usize> {
         if self.slots.get(self.last).is_some_and(|s| s.key == *key) {
             return Some(self.last);
         }
-        if let Some(i) = self.slots.iter().position(|s| s.key == *key) {
-            self.last = i;
-            return Some(i);
-        }
-        if self.failed == Some(*key) {
-            return None;
-        }
+        self.slots.iter().position(|s| s.key == *key)
+    }
+
+    /// Build and cache the operator of `key` (remembering the key if it cannot be built),
+    /// replacing the oldest when all [`SLOTS`] are in use.
+    pub(super) fn build(&mut self, key: &Key, cx: &Context) {
         self.stats.builds += 1;
         let Some(s) = Slot::build(key, cx) else {
             self.failed = Some(*key);
-            return None;
+            return;
         };
         let i = if self.slots.len() < SLOTS {
             self.slots.push(s);
@@ -254,52 +286,56 @@ impl FastPath {
         };
         self.memo = None;
         self.last = i;
-        Some(i)
     }
 
     /// One interval `[τ₀, τ₀ + h]` from `y` with the rate going from `rate0` to `rate1` and the
     /// noise held (`None`: no noise): `true` with `y` advanced if the fast step was taken,
-    /// `false` with `y` untouched if the caller must integrate the interval.
+    /// `false` with `y` untouched if the caller must integrate the interval. `continues`:
+    /// `y` is exactly the state the previous call left (a fast step, nothing changed since).
     pub(super) fn step(
         &mut self,
         key: &Key,
-        cx: &Context,
+        continues: bool,
         y: &mut [f64; N],
         rate0: f64,
         rate1: f64,
         noise: Option<&IntervalNoise>,
     ) -> bool {
-        let Some(i) = self.slot(key, cx) else {
+        let Some(i) = self.find(key) else {
             self.stats.fallbacks += 1;
             return false;
         };
         let s = &self.slots[i];
         let coef = noise.map_or((0.0, 0.0), |z| s.bound.noise_factors(&z.n));
-        let bits = |y: &[f64; N]| -> [u64; N] { std::array::from_fn(|k| y[k].to_bits()) };
         let start = match self.memo {
-            Some(m) if m.slot == i && m.rate == rate0.to_bits() && m.y == bits(y) => m.part,
+            Some(m) if continues && m.slot == i && m.rate == rate0.to_bits() => m.part,
             _ => s.state_part(y, rate0),
         };
-        if !(start.bound(coef) <= ACCEPT) {
+        if !accepted(start.bound(coef)) {
             self.stats.fallbacks += 1;
             return false;
         }
         let y1 = s.propagate(y, rate0, rate1, noise);
         let end = s.state_part(&y1, rate1);
-        if !(end.bound(coef) <= ACCEPT) {
+        if !accepted(end.bound(coef)) {
             self.stats.fallbacks += 1;
             return false;
         }
         self.memo = Some(Memo {
             slot: i,
             rate: rate1.to_bits(),
-            y: bits(&y1),
             part: end,
         });
         *y = y1;
         self.stats.fast_steps += 1;
         true
     }
+}
+
+/// Whether a remainder bound is within [`ACCEPT`] (false for NaN).
+#[inline]
+fn accepted(e: f64) -> bool {
+    e <= ACCEPT
 }
 
 /// Multiply the sense pairs (filter output and its derivative, each `I + jQ`) by `e^{±jφ}`
@@ -401,7 +437,7 @@ impl Core<'_> {
             }
         }
         let (q, p) = solve(omega);
-        if !converged || !(p.re > 0.0) {
+        if !converged || p.re.is_nan() || p.re <= 0.0 {
             return None;
         }
         let e = &self.model.electronics;
@@ -538,15 +574,19 @@ impl Slot {
     /// The state part of the remainder bound `E` at the state `y` and rate `rate` (module
     /// docs): infinite where the drive phasor is not within a tenth of its length of the
     /// reference; a NaN fails `E ≤ ACCEPT`. The sense pairs do not enter.
-    #[inline]
+    #[inline(always)]
     fn state_part(&self, y: &[f64; N], rate: f64) -> StatePart {
         let b = &self.bound;
         let r = &self.y_ref;
         let dr = rate - self.key.rate_ref;
         // The deviation from the steady state at `rate` (to first order in δΩ).
-        let d: [f64; N] = std::array::from_fn(|i| y[i] - r[i] - b.tangent[i] * dr);
-        let (di, dq) = (d[idx::DRIVE], d[idx::DRIVE + 1]);
-        if !(di * di + dq * dq <= 0.01 * b.drive_r2) {
+        let d: [f64; 7] = std::array::from_fn(|k| {
+            let i = NONLINEAR[k];
+            y[i] - r[i] - b.tangent[i] * dr
+        });
+        let (di, dq) = (d[0], d[1]);
+        let near = di * di + dq * dq <= 0.01 * b.drive_r2;
+        if !near {
             return StatePart {
                 e: f64::INFINITY,
                 dw: 0.0,
@@ -561,14 +601,15 @@ impl Slot {
         let theta = phase_detector(y[idx::DRIVE + 1], y[idx::DRIVE]);
         let dtheta = b.kp * (theta - b.theta_r);
         let dw = dtheta + (y[idx::Z] - r[idx::Z]);
-        let dw_d = dtheta + d[idx::Z];
+        let dw_d = dtheta + d[2];
+        let dn: [f64; 7] = std::array::from_fn(|k| (d[k] * b.inv_w[k]).abs());
         let mut along = 0.0;
-        for i in 0..N {
-            along += b.a_t[i] * (d[i] * b.inv_w[i]).abs();
+        for k in 0..7 {
+            along += b.a_t[k] * dn[k];
         }
         let mut omega = 0.0;
         for k in 0..4 {
-            omega += b.a_q[k] * (d[idx::MECH + k] * b.inv_w[idx::MECH + k]).abs();
+            omega += b.a_q[k] * dn[3 + k];
         }
         StatePart {
             e: b.a_tt * dr * dr
@@ -633,8 +674,8 @@ impl Bound {
         let a_tt = effect(&vtt);
         // The Jacobian along t, column by column (central differences at both neighbours).
         let (yp, ym) = (on(er), on(-er));
-        let mut a_t = [0.0; N];
-        for (j, a) in a_t.iter_mut().enumerate() {
+        let mut a_t = [0.0; 7];
+        for (&j, a) in NONLINEAR.iter().zip(a_t.iter_mut()) {
             let dj = FD_REL * w[j] / rtol;
             let col = |y: &[f64; N], rate: f64| -> [f64; N] {
                 let (mut u, mut l) = (*y, *y);
@@ -718,7 +759,7 @@ impl Bound {
             a_ww,
             a_force,
             a_theta,
-            inv_w: std::array::from_fn(|i| 1.0 / w[i]),
+            inv_w: std::array::from_fn(|k| 1.0 / w[NONLINEAR[k]]),
         };
         bound.is_finite().then_some(bound)
     }

@@ -6,15 +6,16 @@
 use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
-    dot_c, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
+    dot_c, envelope_velocity, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C,
+    CARRIER_DIM, ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::{calibrate_quantized, quantize};
 use crate::device::{Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
-use crate::electronics::{idx, Loop, PllGains};
+use crate::electronics::{idx, Electronics, Loop, PllGains};
 use crate::error::{GyroError, Rule};
-use crate::noise_model::{force_factor, NoiseBank};
+use crate::noise_model::{force_factor, Held, NoiseBank};
 use crate::params::DeviceParams;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, OdeError, Options, StepMemory, Tolerance};
@@ -62,6 +63,8 @@ pub struct Gyro {
     /// The envelope fidelity's held-coefficient fast path (its operators are derived data:
     /// not serialized, rebuilt bit for bit from their keys).
     pub(super) fast: FastPath,
+    /// The electronics constants of a step (derived from the configuration and calibration).
+    pub(super) electronics: Loop,
 }
 
 /// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
@@ -102,6 +105,8 @@ pub(super) struct MechCache {
     setting: Setting,
     mech: Mech,
     force_l: [[f64; 2]; 2],
+    /// `mech.split_hz()`.
+    split_hz: f64,
 }
 
 impl Gyro {
@@ -256,6 +261,7 @@ impl Gyro {
             },
         )?;
         let propagator = ExponentialEuler::new(env_atol, rtol)?;
+        let config_el = config.electronics;
         Ok(Gyro {
             config,
             gyro,
@@ -271,7 +277,20 @@ impl Gyro {
             noise,
             mech_cache: None,
             fast: FastPath::new(),
+            electronics: Self::electronics_of(&config_el, &cal_out),
         })
+    }
+
+    /// The electronics constants of a step for the electronics `el` and calibration `cal`.
+    pub(super) fn electronics_of(el: &Electronics, cal: &Calibrated) -> Loop {
+        let ps = el.sense_phase_deg.to_radians();
+        Loop {
+            wf: TAU * el.lpf_cutoff_hz,
+            gains: cal.gains,
+            omega_c: cal.omega_center,
+            cos_ps: ps.cos(),
+            sin_ps: ps.sin(),
+        }
     }
 
     /// The configuration.
@@ -354,6 +373,13 @@ impl Gyro {
         self.noise.as_ref().map(|s| &*s.bank)
     }
 
+    /// Whether the cached device matrices are those of the inputs `u`.
+    fn mech_cache_holds(&self, u: &Inputs) -> bool {
+        self.mech_cache
+            .as_ref()
+            .is_some_and(|c| c.temperature == u.temperature && c.setting == self.setting_for(u))
+    }
+
     /// Device matrices and Brownian force factor at the inputs `u`: from the cache when the
     /// temperature and setting are those it holds, else computed.
     fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
@@ -374,17 +400,18 @@ impl Gyro {
         Ok(MechCache {
             temperature: u.temperature,
             setting,
+            split_hz: mech.split_hz(),
             mech,
             force_l,
         })
     }
 
-    fn step_model(&self) -> Result<StepModel, GyroError> {
+    /// Whether the device matrices vary within the step (temperature, or without
+    /// `auto_align` the coefficients or tuning gain); an error for quantized coefficients
+    /// that are to vary.
+    fn varying_mech(&self) -> Result<bool, GyroError> {
         let el = &self.config.electronics;
-        let u = self.inputs;
         let d = self.d_inputs;
-        let theta = self.gyro.params().electrode_pair_angle_deg;
-        let MechCache { mech, force_l, .. } = self.mech_for(&u)?;
         let aligned = el.auto_align;
         let varying_mech = d.temperature != 0.0
             || (!aligned && (d.alpha_in != 0.0 || d.alpha_out != 0.0 || d.tuning_gain != 0.0));
@@ -403,21 +430,26 @@ impl Gyro {
                 rule: Rule::QuantizedCoefficientsHeld,
             });
         }
-        let ps = el.sense_phase_deg.to_radians();
+        Ok(varying_mech)
+    }
+
+    fn step_model(&self) -> Result<StepModel, GyroError> {
+        let u = self.inputs;
+        let theta = self.gyro.params().electrode_pair_angle_deg;
+        let MechCache { mech, force_l, .. } = self.mech_for(&u)?;
+        let varying_mech = self.varying_mech()?;
         Ok(StepModel {
             gyro: self.gyro,
             mech,
             varying_mech,
-            setting_fixed: aligned.then_some(self.cal.setting),
-            electronics: Loop {
-                wf: TAU * el.lpf_cutoff_hz,
-                gains: self.cal.gains,
-                omega_c: self.cal.omega_center,
-                cos_ps: ps.cos(),
-                sin_ps: ps.sin(),
-            },
+            setting_fixed: self
+                .config
+                .electronics
+                .auto_align
+                .then_some(self.cal.setting),
+            electronics: self.electronics,
             inputs: u,
-            d_inputs: d,
+            d_inputs: self.d_inputs,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
             force_l,
@@ -429,8 +461,9 @@ impl Gyro {
     pub fn advance(&mut self, h: f64) -> Result<(), GyroError> {
         GyroError::check_positive("step size", h)?;
         self.inputs.at(&self.d_inputs, h).validate()?;
-        self.mech_cache = Some(self.mech_for(&self.inputs)?);
-        let model = self.step_model()?;
+        if !self.mech_cache_holds(&self.inputs) {
+            self.mech_cache = Some(self.mech_for(&self.inputs)?);
+        }
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
         let fast0 = self.fast.stats;
@@ -441,7 +474,7 @@ impl Gyro {
         }
         let mut y = self.state;
         let bank = slot.as_mut().map(|s| &mut *s.bank);
-        let result = self.integrate_step(&model, h, &mut y, bank, &mut saved);
+        let result = self.integrate_step(h, &mut y, bank, &mut saved);
         if let Err(e) = result {
             self.integrator.restore(memory);
             let p = &mut self.propagator;
@@ -474,23 +507,24 @@ impl Gyro {
     /// interval it touches, each with the noise held on that interval. A segment that covers
     /// a whole interval has length `h_n` exactly (not `t_{k+1} − t_k` in floating point), so
     /// every step pattern over the same grid takes the same substeps from the same states.
+    /// The step's model is built only when a segment needs more than the fast path's cached
+    /// operators.
     fn integrate_step(
         &mut self,
-        model: &StepModel,
         h: f64,
         y: &mut [f64; CARRIER_DIM],
         bank: Option<&mut NoiseBank>,
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
+        let mut model = None;
+        let mut continues = false;
         let Some(b) = bank else {
-            let terms = (model.noise, model.electronics);
-            return self.segment(model, terms, None, 0.0, h, h, y, saved);
+            return self.interval(&mut model, &mut continues, None, 0.0, h, true, y, saved);
         };
         let hn = b.sample_period();
         // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
         // far below any step a user means.
         let tol = 1e-9 * hn;
-        let sf = self.cal.scale_factor;
         let mut tau0 = 0.0;
         loop {
             let to_end = hn - b.pos;
@@ -505,10 +539,18 @@ impl Gyro {
                 (tau0 + hs, hs, true)
             };
             let held = b.held();
-            let terms = model.noise_terms(&held, sf);
             // A whole grid interval (length h_n exactly) may take the fast path.
-            let whole = (hs == hn).then_some(held.phase_sin_cos);
-            self.segment(model, terms, whole, tau0, tau1, hs, y, saved)?;
+            let whole = hs == hn;
+            self.interval(
+                &mut model,
+                &mut continues,
+                Some(&held),
+                tau0,
+                hs,
+                whole,
+                y,
+                saved,
+            )?;
             if completes {
                 b.next()?;
             } else {
@@ -521,16 +563,53 @@ impl Gyro {
         }
     }
 
+    /// This step's model, built on first use.
+    fn model_in<'m>(&self, model: &'m mut Option<StepModel>) -> Result<&'m StepModel, GyroError> {
+        Ok(match model {
+            Some(m) => m,
+            empty => empty.insert(self.step_model()?),
+        })
+    }
+
+    /// One segment `[τ₀, τ₀ + hs]` of the step with the noise `held` (if any): the fast path
+    /// where it applies (a whole grid interval, or the step without noise), else
+    /// [`segment`](Self::segment) with the step's model. `continues` says that the previous
+    /// segment of this step was a fast one (and is updated).
+    #[allow(clippy::too_many_arguments)]
+    fn interval(
+        &mut self,
+        model: &mut Option<StepModel>,
+        continues: &mut bool,
+        held: Option<&Held>,
+        tau0: f64,
+        hs: f64,
+        whole: bool,
+        y: &mut [f64; CARRIER_DIM],
+        saved: &mut Option<Operator<ENVELOPE_DIM>>,
+    ) -> Result<(), GyroError> {
+        if whole && self.fast_applies() {
+            let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
+            if self.fast_interval(model, *continues, held, tau0, hs, &mut ye)? {
+                y[..ENVELOPE_DIM].copy_from_slice(&ye);
+                *continues = true;
+                return Ok(());
+            }
+        }
+        *continues = false;
+        let m = self.model_in(model)?;
+        let terms = match held {
+            Some(h) => m.noise_terms(h, self.cal.scale_factor),
+            None => (m.noise, m.electronics),
+        };
+        self.segment(m, terms, tau0, tau0 + hs, hs, y, saved)
+    }
+
     /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` and the noise `terms` held.
-    /// `interval` is `Some((sin φ_n, cos φ_n))` (the interval's phase jitter) when the segment
-    /// is a whole noise-grid interval; without noise every segment is eligible for the fast
-    /// path.
     #[allow(clippy::too_many_arguments)]
     fn segment(
         &mut self,
         model: &StepModel,
         terms: (NoiseTerms, Loop),
-        interval: Option<(f64, f64)>,
         tau0: f64,
         tau1: f64,
         hs: f64,
@@ -550,13 +629,6 @@ impl Gyro {
                         .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-                    let noisy = self.noise.is_some();
-                    if (!noisy || interval.is_some())
-                        && self.fast_interval(model, &terms.0, interval, tau0, hs, &mut ye)
-                    {
-                        y[..ENVELOPE_DIM].copy_from_slice(&ye);
-                        return Ok(());
-                    }
                     let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
                     let hss = hs / n;
                     for k in 0..n as usize {
@@ -577,25 +649,35 @@ impl Gyro {
         Ok(())
     }
 
-    /// The fast path over `[τ₀, τ₀ + hs]` (see [`fast`](super::fast)): `true` with `y`
-    /// advanced, or `false` with `y` untouched when it is off, not applicable (drive voltage
-    /// varying within the step) or its remainder bound declines.
+    /// Whether the fast path applies to this step at all: the envelope fidelity, exponential
+    /// propagation on (not the adaptive reference), the fast path on, and nothing but the
+    /// rate varying within the step (device matrices and drive voltage held).
+    fn fast_applies(&self) -> bool {
+        let d = &self.d_inputs;
+        let aligned = self.config.electronics.auto_align;
+        let held = d.temperature == 0.0
+            && d.drive_voltage == 0.0
+            && (aligned || (d.alpha_in == 0.0 && d.alpha_out == 0.0 && d.tuning_gain == 0.0));
+        self.config.fidelity == Fidelity::Envelope && self.exponential && self.fast.enabled && held
+    }
+
+    /// The fast path over `[τ₀, τ₀ + hs]` (see [`fast`](super::fast)) with the noise `held`:
+    /// `true` with `y` advanced, or `false` with `y` untouched when its remainder bound
+    /// declines (or its operator cannot be built). The step's model is built only to build an
+    /// operator.
     fn fast_interval(
         &mut self,
-        model: &StepModel,
-        noise: &NoiseTerms,
-        phase: Option<(f64, f64)>,
+        model: &mut Option<StepModel>,
+        continues: bool,
+        held: Option<&Held>,
         tau0: f64,
         hs: f64,
         y: &mut [f64; ENVELOPE_DIM],
-    ) -> bool {
+    ) -> Result<bool, GyroError> {
         let Some(cache) = self.mech_cache.as_ref() else {
-            return false;
+            return Ok(false);
         };
-        if !self.fast.enabled || model.d_inputs.drive_voltage != 0.0 {
-            return false;
-        }
-        let (u, d) = (&model.inputs, &model.d_inputs);
+        let (u, d) = (&self.inputs, &self.d_inputs);
         let (rate0, rate1) = if d.rate == 0.0 {
             (u.rate, u.rate)
         } else {
@@ -608,14 +690,23 @@ impl Gyro {
             rate_ref: FastPath::rate_ref(0.5 * (rate0 + rate1)),
             h: hs,
         };
-        let cx = Context {
-            model,
-            omega_lock: self.cal.omega_lock,
-            atol: self.propagator.atol(),
-            rtol: self.propagator.rtol(),
-        };
-        let n = phase.map(|p| IntervalNoise::new(noise, p));
-        self.fast.step(&key, &cx, y, rate0, rate1, n.as_ref())
+        let noise = held.map(|h| {
+            let terms = NoiseTerms::new(&cache.force_l, h, self.cal.scale_factor);
+            IntervalNoise::new(&terms, h.phase_sin_cos)
+        });
+        if !self.fast.has(&key) {
+            let m = self.model_in(model)?;
+            let cx = Context {
+                model: m,
+                omega_lock: self.cal.omega_lock,
+                atol: self.propagator.atol(),
+                rtol: self.propagator.rtol(),
+            };
+            self.fast.build(&key, &cx);
+        }
+        Ok(self
+            .fast
+            .step(&key, continues, y, rate0, rate1, noise.as_ref()))
     }
 
     /// Choose whether the envelope fidelity takes the held-coefficient fast path where its
@@ -690,31 +781,42 @@ impl Gyro {
             pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
             ..Outputs::default()
         };
-        let Ok(mut model) = self.step_model() else {
-            return out;
+        let owned;
+        let cache = match &self.mech_cache {
+            Some(c) if self.mech_cache_holds(&self.inputs) => c,
+            _ => match self.mech_for(&self.inputs) {
+                Ok(c) => {
+                    owned = c;
+                    &owned
+                }
+                Err(_) => return out,
+            },
         };
-        if let Some(b) = self.bank() {
-            model = model.with_noise(&b.held(), sf);
+        if self.varying_mech().is_err() {
+            return out;
         }
-        let omega = model.electronics.omega(y);
+        let mech = &cache.mech;
+        let noise = match self.bank() {
+            Some(b) => NoiseTerms::new(&cache.force_l, &b.held(), sf),
+            None => NoiseTerms::default(),
+        };
+        let omega = self.electronics.omega(y);
         out.drive_frequency = omega / TAU;
-        out.frequency_split = model.mech.split_hz();
+        out.frequency_split = cache.split_hz;
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let (vel, _) =
-                    model.envelope_velocity(&model.mech, &self.inputs, omega, y, model.noise.force);
+                let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force);
                 let (s, c) = self.phase_anchor.sin_cos();
                 let rot = C::new(c, s);
-                out.i_drive = (dot_c(model.mech.cd, vel) * rot).re;
-                out.i_sense = ((dot_c(model.mech.cs, vel) + model.noise.current) * rot).re;
+                out.i_drive = (dot_c(mech.cd, vel) * rot).re;
+                out.i_sense = ((dot_c(mech.cs, vel) + noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
                 let (sp, cp) = self.phase_anchor.sin_cos();
-                let n = model.noise.current;
-                out.i_drive = model.mech.cd[0] * v[0] + model.mech.cd[1] * v[1];
-                out.i_sense =
-                    model.mech.cs[0] * v[0] + model.mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
+                let n = noise.current;
+                out.i_drive = mech.cd[0] * v[0] + mech.cd[1] * v[1];
+                out.i_sense = mech.cs[0] * v[0] + mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
             }
         }
         out

@@ -109,22 +109,14 @@ pub(super) struct NoiseTerms {
     pub(super) bias_current: f64,
 }
 
-impl StepModel {
-    /// This step's model with the noise of one grid interval ([`noise_terms`](Self::noise_terms)).
-    pub(super) fn with_noise(&self, held: &Held, scale_factor: f64) -> StepModel {
-        let (noise, electronics) = self.noise_terms(held, scale_factor);
-        StepModel {
-            noise,
-            electronics,
-            ..*self
-        }
-    }
-
-    /// The noise of one grid interval in model units (force and current envelopes, bias) and
-    /// the electronics with the sense demodulation rotated by `φ_s + φ_n`.
-    pub(super) fn noise_terms(&self, held: &Held, scale_factor: f64) -> (NoiseTerms, Loop) {
-        let (l, z) = (self.force_l, held.force_z);
-        let terms = NoiseTerms {
+impl NoiseTerms {
+    /// The noise of one grid interval in model units: force envelopes `L z` (`force_l` the
+    /// scaled Cholesky factor of the damping), current envelope, bias current (the bias in
+    /// rad/s times the scale factor).
+    #[inline]
+    pub(super) fn new(force_l: &[[f64; 2]; 2], held: &Held, scale_factor: f64) -> Self {
+        let (l, z) = (force_l, held.force_z);
+        NoiseTerms {
             force: [
                 C::new(l[0][0] * z[0], l[0][0] * z[1]),
                 C::new(
@@ -134,7 +126,15 @@ impl StepModel {
             ],
             current: C::new(held.current[0], held.current[1]),
             bias_current: held.bias * scale_factor,
-        };
+        }
+    }
+}
+
+impl StepModel {
+    /// The noise of one grid interval in model units (force and current envelopes, bias) and
+    /// the electronics with the sense demodulation rotated by `φ_s + φ_n`.
+    pub(super) fn noise_terms(&self, held: &Held, scale_factor: f64) -> (NoiseTerms, Loop) {
+        let terms = NoiseTerms::new(&self.force_l, held, scale_factor);
         let mut e = self.electronics;
         if held.phase != 0.0 {
             // cos(φ_s + φ_n), sin(φ_s + φ_n) by angle addition (the bank keeps sin, cos of φ_n).
@@ -168,47 +168,46 @@ impl StepModel {
             Err(_) => self.mech,
         }
     }
+}
 
-    /// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`.
-    #[inline]
-    pub(super) fn envelope_velocity(
-        &self,
-        mech: &Mech,
-        u: &Inputs,
-        omega: f64,
-        y: &[f64],
-        f: [C; 2],
-    ) -> ([C; 2], [C; 2]) {
-        let q = [
-            C::new(y[idx::MECH], y[idx::MECH + 1]),
-            C::new(y[idx::MECH + 2], y[idx::MECH + 3]),
-        ];
-        let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
-        let mut b = [[C::ZERO; 2]; 2];
-        let mut r = [
-            C::new(mech.b[0] * u.drive_voltage, 0.0) + f[0],
-            C::new(mech.b[1] * u.drive_voltage, 0.0) + f[1],
-        ];
-        for i in 0..2 {
-            for j in 0..2 {
-                let mij = if i == j { mech.m } else { 0.0 };
-                b[i][j] = C::new(cr(i, j), if i == j { 2.0 * omega * mech.m } else { 0.0 });
-                let d = C::new(mech.kg[i][j] - omega * omega * mij, omega * cr(i, j));
-                r[i] = r[i] - d * q[j];
-            }
+/// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`.
+#[inline]
+pub(super) fn envelope_velocity(
+    mech: &Mech,
+    u: &Inputs,
+    omega: f64,
+    y: &[f64],
+    f: [C; 2],
+) -> ([C; 2], [C; 2]) {
+    let q = [
+        C::new(y[idx::MECH], y[idx::MECH + 1]),
+        C::new(y[idx::MECH + 2], y[idx::MECH + 3]),
+    ];
+    let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
+    let mut b = [[C::ZERO; 2]; 2];
+    let mut r = [
+        C::new(mech.b[0] * u.drive_voltage, 0.0) + f[0],
+        C::new(mech.b[1] * u.drive_voltage, 0.0) + f[1],
+    ];
+    for i in 0..2 {
+        for j in 0..2 {
+            let mij = if i == j { mech.m } else { 0.0 };
+            b[i][j] = C::new(cr(i, j), if i == j { 2.0 * omega * mech.m } else { 0.0 });
+            let d = C::new(mech.kg[i][j] - omega * omega * mij, omega * cr(i, j));
+            r[i] = r[i] - d * q[j];
         }
-        let det = b[0][0] * b[1][1] - b[0][1] * b[1][0];
-        let inv = det.recip();
-        let dq = [
-            (b[1][1] * r[0] - b[0][1] * r[1]) * inv,
-            (b[0][0] * r[1] - b[1][0] * r[0]) * inv,
-        ];
-        let vel = [
-            C::new(0.0, omega) * q[0] + dq[0],
-            C::new(0.0, omega) * q[1] + dq[1],
-        ];
-        (vel, dq)
     }
+    let det = b[0][0] * b[1][1] - b[0][1] * b[1][0];
+    let inv = det.recip();
+    let dq = [
+        (b[1][1] * r[0] - b[0][1] * r[1]) * inv,
+        (b[0][0] * r[1] - b[1][0] * r[0]) * inv,
+    ];
+    let vel = [
+        C::new(0.0, omega) * q[0] + dq[0],
+        C::new(0.0, omega) * q[1] + dq[1],
+    ];
+    (vel, dq)
 }
 
 /// A small complex number type for the fixed-size envelope arithmetic.
@@ -304,7 +303,7 @@ impl StepModel {
         omega: f64,
         dydt: &mut [f64],
     ) {
-        let (vel, dq) = self.envelope_velocity(mech, u, omega, y, n.force);
+        let (vel, dq) = envelope_velocity(mech, u, omega, y, n.force);
         let d = dot_c(mech.cd, vel);
         let sv = dot_c(mech.cs, vel) + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);

@@ -268,6 +268,7 @@ impl Gyro {
             None
         };
         r.end()?;
+        let electronics = Gyro::electronics_of(&config.electronics, &cal);
         Ok(Gyro {
             config,
             gyro,
@@ -283,6 +284,7 @@ impl Gyro {
             noise: bank,
             mech_cache: None,
             fast: FastPath::new(),
+            electronics,
         })
     }
 }
