@@ -27,7 +27,9 @@ fn rel_diff(a: &[Outputs], b: &[Outputs]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Each crosscheck scenario, exponential (rtol 1e-8) against the adaptive DOP853 at
+/// Each crosscheck scenario, exponential (rtol 1e-8; with and without the held-coefficient
+/// fast path, whose accepted intervals keep their remainder within half a tolerance unit)
+/// against the adaptive DOP853 at
 /// rtol 1e-12: each accepted substep keeps its whole nonlinear correction within the 1e-8
 /// tolerance (the neglected part is smaller still), so over 20 steps of a stable system the
 /// deviation is at most 20 × 1e-8 of the state scales (measured: ≤ 2.3e-9).
@@ -38,8 +40,9 @@ fn exponential_matches_the_adaptive_integrator_on_every_scenario() {
         rtol: 1e-12,
         ..GyroConfig::default()
     };
-    for s in SCENARIOS.iter() {
-        let g = s.gyro(&base, Fidelity::Envelope).unwrap();
+    for (s, fast) in SCENARIOS.iter().flat_map(|s| [(s, false), (s, true)]) {
+        let mut g = s.gyro(&base, Fidelity::Envelope).unwrap();
+        g.set_fast_propagation(fast);
         let (exp, _) = s.run(g.clone(), 2.5e-4, 5e-3).unwrap();
         let mut r = s.gyro(&tight, Fidelity::Envelope).unwrap();
         r.set_exponential_propagation(false);
@@ -47,12 +50,13 @@ fn exponential_matches_the_adaptive_integrator_on_every_scenario() {
         let d = rel_diff(&reference, &exp);
         // 20 steps, each with a weighted error ≤ 1 in the 1e-8 tolerance: ≤ 2e-7 of the
         // state scales (full scale of the outputs), if errors never cancel.
-        assert!(d < 2e-7, "{}: {d:e}", s.name);
+        assert!(d < 2e-7, "{} (fast path {fast}): {d:e}", s.name);
     }
 }
 
 /// The real-time scenario (1 ms step, 10 deg/s 1 Hz sine) over 0.2 s runs entirely on
-/// exponential steps with one operator, and matches the adaptive reference.
+/// exponential steps with one operator, and matches the adaptive reference (the exponential
+/// path itself: the held-coefficient fast path, tested in `fast_path.rs`, is off).
 #[test]
 fn realtime_scenario_is_exponential_and_accurate() {
     let s = Scenario {
@@ -60,7 +64,8 @@ fn realtime_scenario_is_exponential_and_accurate() {
         alignment: Alignment::Auto,
         rate: RateProfile::Sine { dps: 10.0, hz: 1.0 },
     };
-    let g = s.gyro(&GyroConfig::default(), Fidelity::Envelope).unwrap();
+    let mut g = s.gyro(&GyroConfig::default(), Fidelity::Envelope).unwrap();
+    g.set_fast_propagation(false);
     let mut probe = g.clone();
     let (exp, _) = s.run(g, 1e-3, 0.2).unwrap();
     let mut r = s
@@ -117,4 +122,31 @@ fn envelope_advance_allocates_nothing() {
     // The counter counts: a Vec allocates.
     let v = std::hint::black_box(vec![1.0; 3]);
     assert!(alloc_count::count() > before && v.len() == 3);
+}
+
+/// Nor with every noise source on: not the fast path's first operator builds (a rate that
+/// moves through several buckets), not its steady intervals on the 10 kHz grid, not steps
+/// that split grid intervals (the exponential path), not the noise bank's draws and its
+/// rollback copy.
+#[test]
+fn noisy_envelope_advance_allocates_nothing() {
+    let cfg = GyroConfig {
+        noise: gyro::NoiseConfig {
+            enabled: true,
+            ..gyro::NoiseConfig::default()
+        },
+        ..GyroConfig::default()
+    };
+    let mut g = Gyro::new(cfg, Inputs::default()).unwrap();
+    let mut u = *g.inputs();
+    let before = alloc_count::count();
+    for k in 0..30 {
+        u.rate = 0.02 * k as f64;
+        g.set_inputs(u).unwrap();
+        g.advance([1e-3, 5e-4, 2.5e-4][k % 3]).unwrap();
+        std::hint::black_box(g.outputs());
+    }
+    assert_eq!(alloc_count::count() - before, 0);
+    let st = g.fast_stats();
+    assert!(st.builds >= 10 && st.fast_steps > 100, "{st:?}");
 }

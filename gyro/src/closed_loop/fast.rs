@@ -98,21 +98,6 @@ pub(super) const SLOTS: usize = 16;
 pub(super) const RATE_BUCKET: f64 = 1.0 / 32.0;
 /// Largest accepted remainder bound at either end of an interval, in tolerance units.
 pub(super) const ACCEPT: f64 = 0.5;
-/// Relative perturbation of the difference Jacobian (as the exponential propagator's).
-const FD_REL: f64 = 6e-6;
-/// The components the Jacobian depends on: the drive phasor (through the phase detector), the
-/// PI integrator (the NCO frequency) and the mechanical phasors (their products with `ω` and
-/// `Ω`). The filters' derivatives, the sense pair and `ψ` enter linearly with constant
-/// coefficients.
-const NONLINEAR: [usize; 7] = [
-    idx::DRIVE,
-    idx::DRIVE + 1,
-    idx::Z,
-    idx::MECH,
-    idx::MECH + 1,
-    idx::MECH + 2,
-    idx::MECH + 3,
-];
 
 /// Work counters of the fast path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -136,31 +121,31 @@ pub(super) struct Key {
     pub(super) h: f64,
 }
 
-/// The bound's reference values and constants (module docs): for each second-order term, the
-/// size `‖P₁ v‖_w` of its effect over the interval per unit of its scalar factor (`v` the
-/// term's derivative vector, or a column of one).
+/// The step's second-order corrections and the bound's constants (module docs). For each
+/// term, `‖P₁ v‖_w` is the size of its effect over the interval per unit of its scalar factor
+/// (`v` the term's derivative vector).
 #[derive(Debug, Clone, Copy)]
 struct Bound {
     theta_r: f64,
     kp: f64,
     drive_r2: f64,
-    /// `s = dy*/dΩ`: the tangent of the locked steady states at `Ω_r`.
-    tangent: [f64; N],
-    /// Along the steady states: `½ D²f[t, t]`, `t = (s, 1)`, per `δΩ²`.
-    a_tt: f64,
-    /// The Jacobian's change along `t`, per column `j` of [`NONLINEAR`], per unit of
-    /// `|δΩ| |dⱼ|/wⱼ`.
-    a_t: [f64; 7],
-    /// `∂_ω` of the mechanical columns, per unit of `|δω| |dⱼ|/wⱼ`.
-    a_q: [f64; 4],
-    /// `½ ∂²f/∂ω²` per `δω²`.
-    a_ww: f64,
-    /// `∂ₚ` of the force columns, `p = (ω, Ω)`, per unit of `|δp| |Fⱼ|` (N).
-    a_force: [[f64; 4]; 2],
-    /// Per radian of the phase detector's curvature error `e_θ`.
+    /// The phase detector's gradient at the reference, `(−Q_d, I_d)/r²`.
+    grad_theta: [f64; 2],
+    /// `P₁ (F_θ + K_p F_ω)`: the effect of `e_θ` held over the interval.
+    v_theta: [f64; N],
+    /// `P₁ ∂_ω J[:, Qₖ]`, `P₁ ∂_Ω J[:, Qₖ]`: the effects of `δω δQₖ`, `δΩ δQₖ` held over it.
+    m_omega: [[f64; N]; 4],
+    m_rate: [[f64; N]; 4],
+    /// Their sizes: `‖v_θ‖_w` per radian, `‖m[k]‖_w wₖ` per unit of `δp δQₖ / wₖ`.
     a_theta: f64,
-    /// `1 / atol` of the [`NONLINEAR`] components.
-    inv_w: [f64; 7],
+    a_omega: [f64; 4],
+    a_rate: [f64; 4],
+    /// `½ ∂²F/∂pᵢ∂pⱼ` for `p = (ω, Ω)`, per `|δpᵢ δpⱼ|`.
+    a_pp: [[f64; 2]; 2],
+    /// `∂ₚ` of the force columns per unit of `|δp| |Fⱼ|` (N).
+    a_force: [[f64; 4]; 2],
+    /// `1 / atol` of the mechanical components.
+    inv_wq: [f64; 4],
 }
 
 /// One cached operator.
@@ -188,10 +173,11 @@ pub(super) struct FastPath {
     last: usize,
     next: usize,
     failed: Option<Key>,
-    /// The state part of the bound at the end of the last fast interval, with its slot and
-    /// rate: an interval that continues from that state (the caller says so) does not compute
-    /// it again. A pure function of the state, slot and rate, so results never depend on
-    /// whether it is used.
+    /// The rate-independent part of what the step needs of the state it produced last, with
+    /// its slot: the next interval starts there (unless the caller moved the state since,
+    /// [`forget_state`](Self::forget_state)), so it is not computed twice. A pure function of
+    /// the state (but for `ψ`, which it does not depend on) and the slot, so results never
+    /// depend on whether it is used.
     memo: Option<Memo>,
     pub(super) stats: FastStats,
 }
@@ -199,17 +185,36 @@ pub(super) struct FastPath {
 #[derive(Debug, Clone, Copy)]
 struct Memo {
     slot: usize,
-    rate: u64,
-    part: StatePart,
+    core: StateCore,
 }
 
-/// The state-dependent part of the bound at one state and rate: the terms without noise and
-/// the factors `|δω|`, `|δΩ|` the force terms are multiplied by.
+/// What the step and its bound need of one state, apart from the rate.
+#[derive(Debug, Clone, Copy)]
+struct StateCore {
+    /// The drive phasor is within a tenth of its length of the reference.
+    near: bool,
+    /// `e_θ` and `δω` (as in [`StatePart`]).
+    e_theta: f64,
+    dw: f64,
+    /// `(y − y_r)_Qₖ / wₖ`.
+    q: [f64; 4],
+}
+
+/// What the step and its bound need of one state at one rate: the second-order terms the step
+/// corrects for (held at the interval's start), and the bound's terms.
 #[derive(Debug, Clone, Copy)]
 struct StatePart {
+    /// The terms bounded as they are (not corrected): `δω²`, `δω δΩ`, `δΩ²`.
     e: f64,
+    /// `δω = ω(y) − ω_r` (rad/s).
     dw: f64,
+    /// `δΩ = Ω − Ω_r` (rad/s).
     dr: f64,
+    /// The phase detector's curvature error `e_θ = θ(y) − θ_lin(y)` (rad).
+    e_theta: f64,
+    /// `δω (y − y_r)_Qₖ / wₖ`, `δΩ (y − y_r)_Qₖ / wₖ` per mechanical component.
+    dwq: [f64; 4],
+    drq: [f64; 4],
 }
 
 /// What a build needs besides the key: the step's model (device matrices, electronics), the
@@ -288,14 +293,19 @@ impl FastPath {
         self.last = i;
     }
 
+    /// The caller moved the state otherwise than by [`step`](Self::step) (or rolled it back).
+    pub(super) fn forget_state(&mut self) {
+        self.memo = None;
+    }
+
     /// One interval `[τ₀, τ₀ + h]` from `y` with the rate going from `rate0` to `rate1` and the
     /// noise held (`None`: no noise): `true` with `y` advanced if the fast step was taken,
-    /// `false` with `y` untouched if the caller must integrate the interval. `continues`:
-    /// `y` is exactly the state the previous call left (a fast step, nothing changed since).
+    /// `false` with `y` untouched if the caller must integrate the interval. Unless the caller
+    /// says otherwise ([`forget_state`](Self::forget_state)), `y` is the state the last
+    /// accepted call left, but for `ψ`.
     pub(super) fn step(
         &mut self,
         key: &Key,
-        continues: bool,
         y: &mut [f64; N],
         rate0: f64,
         rate1: f64,
@@ -307,24 +317,28 @@ impl FastPath {
         };
         let s = &self.slots[i];
         let coef = noise.map_or((0.0, 0.0), |z| s.bound.noise_factors(&z.n));
-        let start = match self.memo {
-            Some(m) if continues && m.slot == i && m.rate == rate0.to_bits() => m.part,
-            _ => s.state_part(y, rate0),
+        let core = match self.memo {
+            Some(m) if m.slot == i => m.core,
+            _ => s.state_core(y),
         };
-        if !accepted(start.bound(coef)) {
+        let start = s.state_part(&core, rate0);
+        // A state far from the reference (or NaN) declines before the step.
+        if !accepted(start.e) {
+            self.memo = None;
             self.stats.fallbacks += 1;
             return false;
         }
-        let y1 = s.propagate(y, rate0, rate1, noise);
-        let end = s.state_part(&y1, rate1);
-        if !accepted(end.bound(coef)) {
+        let y1 = s.propagate(y, &start, rate0, rate1, noise);
+        let end_core = s.state_core(&y1);
+        let end = s.state_part(&end_core, rate1);
+        if !accepted(s.bound.interval(&start, &end, coef)) {
+            self.memo = None;
             self.stats.fallbacks += 1;
             return false;
         }
         self.memo = Some(Memo {
             slot: i,
-            rate: rate1.to_bits(),
-            part: end,
+            core: end_core,
         });
         *y = y1;
         self.stats.fast_steps += 1;
@@ -393,6 +407,93 @@ impl Core<'_> {
         let theta = Loop::theta(y);
         let omega = self.model.electronics.omega_at(y, theta);
         self.eval(y, n, theta, omega, rate)
+    }
+
+    /// `F` at `y` with `θ`, `ω` and the rate given, no noise.
+    fn held(&self, y: &[f64; N], theta: f64, omega: f64, rate: f64) -> [f64; N] {
+        self.eval(y, &[0.0; NOISE_INPUTS], theta, omega, rate)
+    }
+
+    /// `∂F/∂ω` at `y` (θ and the rate held): Richardson's extrapolation of central differences
+    /// at 1 and 2 rad/s. `F` is rational in `ω` on the scale of the resonance width (~10³
+    /// rad/s), so the truncation is of order (1/10³)⁴; the rounding of `F` (the stiffness and
+    /// inertia terms cancel to ~2e-9 of the phasor per second) divided by the step stays below
+    /// 1e-8 relative.
+    fn omega_derivative(&self, y: &[f64; N], theta: f64, omega: f64, rate: f64) -> [f64; N] {
+        let d = |e: f64| -> [f64; N] {
+            let (a, b) = (
+                self.held(y, theta, omega + e, rate),
+                self.held(y, theta, omega - e, rate),
+            );
+            std::array::from_fn(|i| (a[i] - b[i]) / (2.0 * e))
+        };
+        let (d1, d2) = (d(1.0), d(2.0));
+        std::array::from_fn(|i| (4.0 * d1[i] - d2[i]) / 3.0)
+    }
+
+    /// `∂f/∂Ω` at the reference: the rate enters through `C + ΩG` only, `F` is linear in it but
+    /// for the `ΩG` of the inverted `(2jωM + C + ΩG)` (relative 1e-8 per rad/s), so central
+    /// differences at 0.25 rad/s with Richardson's step are exact to rounding over the step.
+    fn rate_derivative(&self, y: &[f64; N], omega: f64, rate: f64) -> [f64; N] {
+        let theta = Loop::theta(y);
+        let d = |e: f64| -> [f64; N] {
+            let (a, b) = (
+                self.held(y, theta, omega, rate + e),
+                self.held(y, theta, omega, rate - e),
+            );
+            std::array::from_fn(|i| (a[i] - b[i]) / (2.0 * e))
+        };
+        let (d1, d2) = (d(0.25), d(0.5));
+        std::array::from_fn(|i| (4.0 * d1[i] - d2[i]) / 3.0)
+    }
+
+    /// The Jacobian of the whole right-hand side at `y_r` (`ω(y_r) = ω_r`), assembled from
+    /// the parts it is exact in: with `θ` and `ω` held `F` is affine in the state (each column
+    /// a difference over a whole scale `atol/rtol`, exact to rounding) and in `θ`; the phase
+    /// detector's gradient is `(−Q_d, I_d)/r²`; `ω = ω_c + K_p θ + z` enters through
+    /// [`omega_derivative`](Self::omega_derivative). Small-step differences of the whole
+    /// right-hand side would lose ~1e-6 relative to the cancellation of stiffness and inertia
+    /// in the mechanical rows, which the sense channel (tolerances of the rate signal, ~1e-3 of
+    /// the drive's) would see.
+    fn jacobian(
+        &self,
+        y_r: &[f64; N],
+        omega_r: f64,
+        rate: f64,
+        w: &[f64; N],
+        rtol: f64,
+    ) -> Matrix<N> {
+        let theta = Loop::theta(y_r);
+        let mut l: Matrix<N> = [[0.0; N]; N];
+        for (j, col) in l.iter_mut().enumerate() {
+            let s = w[j] / rtol;
+            let (mut yp, mut ym) = (*y_r, *y_r);
+            yp[j] += s;
+            ym[j] -= s;
+            let (fp, fm) = (
+                self.held(&yp, theta, omega_r, rate),
+                self.held(&ym, theta, omega_r, rate),
+            );
+            *col = std::array::from_fn(|i| (fp[i] - fm[i]) / (yp[j] - ym[j]));
+        }
+        let (ta, tb) = (
+            self.held(y_r, theta + 1.0, omega_r, rate),
+            self.held(y_r, theta - 1.0, omega_r, rate),
+        );
+        let f_theta: [f64; N] = std::array::from_fn(|i| (ta[i] - tb[i]) / 2.0);
+        let f_omega = self.omega_derivative(y_r, theta, omega_r, rate);
+        let kp = self.model.electronics.gains.kp;
+        let (i_d, q_d) = (y_r[idx::DRIVE], y_r[idx::DRIVE + 1]);
+        let r2 = i_d * i_d + q_d * q_d;
+        for (j, g) in [(idx::DRIVE, -q_d / r2), (idx::DRIVE + 1, i_d / r2)] {
+            for i in 0..N {
+                l[j][i] += (f_theta[i] + kp * f_omega[i]) * g;
+            }
+        }
+        for i in 0..N {
+            l[idx::Z][i] += f_omega[i];
+        }
+        l
     }
 
     /// The locked steady state at `rate`: `ω` with a real positive pickoff phasor (Newton on
@@ -481,22 +582,8 @@ impl Slot {
         let zero = [0.0; NOISE_INPUTS];
         let rate = key.rate_ref;
         let f_r = core.full(&y_r, &zero, rate);
-        // Jacobian by central differences.
-        let mut l: Matrix<N> = [[0.0; N]; N];
-        for j in 0..N {
-            let dj = FD_REL * w[j] / cx.rtol;
-            let (mut yp, mut ym) = (y_r, y_r);
-            yp[j] += dj;
-            ym[j] -= dj;
-            let (fp, fm) = (core.full(&yp, &zero, rate), core.full(&ym, &zero, rate));
-            for i in 0..N {
-                l[j][i] = (fp[i] - fm[i]) / (yp[j] - ym[j]);
-            }
-        }
-        let d_rate = 1e-4;
-        let fo = core.full(&y_r, &zero, rate + d_rate);
-        let fu = core.full(&y_r, &zero, rate - d_rate);
-        let f_rate: [f64; N] = std::array::from_fn(|i| (fo[i] - fu[i]) / (2.0 * d_rate));
+        let l = core.jacobian(&y_r, omega_r, rate, w, cx.rtol);
+        let f_rate = core.rate_derivative(&y_r, omega_r, rate);
         // Noise columns: the right-hand side is affine in the force, current and bias (unit
         // differences, exact up to rounding). The bias of the quadrature channel enters the
         // sense filter's second lane as the in-phase bias enters its first (the filter is the
@@ -509,8 +596,7 @@ impl Slot {
             let f0 = core.full(&y_r, &zero, rate);
             *col = std::array::from_fn(|i| fp[i] - f0[i]);
         }
-        ncol[7][idx::SENSE + 2] = ncol[6][idx::SENSE + 2];
-        ncol[7][idx::SENSE + 3] = 0.0;
+        ncol[7][idx::SENSE + 3] = ncol[6][idx::SENSE + 2];
         let d = Discretization::new(&l, key.h, w)?;
         let c = matvec(&d.p1, &f_r);
         let g0 = matvec(&d.p1, &f_rate);
@@ -540,6 +626,7 @@ impl Slot {
     fn propagate(
         &self,
         y: &[f64; N],
+        start: &StatePart,
         rate0: f64,
         rate1: f64,
         noise: Option<&IntervalNoise>,
@@ -551,6 +638,18 @@ impl Slot {
         }
         let x: [f64; N] = std::array::from_fn(|i| y0[i] - self.y_ref[i]);
         let mut y1 = matvec(&self.phi, &x);
+        // The second-order terms held at their start values: the phase detector's curvature
+        // and the NCO frequency offset times the mechanical deviation.
+        let b = &self.bound;
+        let dwx: [f64; 4] = std::array::from_fn(|k| start.dw * x[idx::MECH + k]);
+        let drx: [f64; 4] = std::array::from_fn(|k| start.dr * x[idx::MECH + k]);
+        for i in 0..N {
+            let mut v = b.v_theta[i] * start.e_theta;
+            for k in 0..4 {
+                v += b.m_omega[k][i] * dwx[k] + b.m_rate[k][i] * drx[k];
+            }
+            y1[i] += v;
+        }
         let (d0, dd) = (rate0 - self.key.rate_ref, rate1 - rate0);
         for i in 0..N {
             y1[i] += self.c[i] + self.g0[i] * d0 + self.g1[i] * dd;
@@ -571,72 +670,66 @@ impl Slot {
         y1
     }
 
-    /// The state part of the remainder bound `E` at the state `y` and rate `rate` (module
-    /// docs): infinite where the drive phasor is not within a tenth of its length of the
-    /// reference; a NaN fails `E ≤ ACCEPT`. The sense pairs do not enter.
+    /// What the step and its bound need of the state `y` apart from the rate (module docs).
+    /// The sense pairs and `ψ` do not enter.
     #[inline(always)]
-    fn state_part(&self, y: &[f64; N], rate: f64) -> StatePart {
+    fn state_core(&self, y: &[f64; N]) -> StateCore {
         let b = &self.bound;
         let r = &self.y_ref;
-        let dr = rate - self.key.rate_ref;
-        // The deviation from the steady state at `rate` (to first order in δΩ).
-        let d: [f64; 7] = std::array::from_fn(|k| {
-            let i = NONLINEAR[k];
-            y[i] - r[i] - b.tangent[i] * dr
-        });
-        let (di, dq) = (d[0], d[1]);
-        let near = di * di + dq * dq <= 0.01 * b.drive_r2;
-        if !near {
-            return StatePart {
-                e: f64::INFINITY,
-                dw: 0.0,
-                dr: 0.0,
-            };
-        }
-        // atan(q/i) − its linearization is −q δi / r² within 12 % for |δ| ≤ r/10; the cubic of
-        // the series adds at most 0.46 |q/r|³.
-        let inv_r2 = 1.0 / b.drive_r2;
-        let q = y[idx::DRIVE + 1].abs();
-        let e_theta = (1.12 * q * di.abs() + 0.46 * q * q * q * inv_r2.sqrt()) * inv_r2;
+        let xi = y[idx::DRIVE] - r[idx::DRIVE];
+        let xq = y[idx::DRIVE + 1] - r[idx::DRIVE + 1];
         let theta = phase_detector(y[idx::DRIVE + 1], y[idx::DRIVE]);
-        let dtheta = b.kp * (theta - b.theta_r);
-        let dw = dtheta + (y[idx::Z] - r[idx::Z]);
-        let dw_d = dtheta + d[2];
-        let dn: [f64; 7] = std::array::from_fn(|k| (d[k] * b.inv_w[k]).abs());
-        let mut along = 0.0;
-        for k in 0..7 {
-            along += b.a_t[k] * dn[k];
-        }
-        let mut omega = 0.0;
-        for k in 0..4 {
-            omega += b.a_q[k] * dn[3 + k];
-        }
-        StatePart {
-            e: b.a_tt * dr * dr
-                + dr.abs() * along
-                + dw_d.abs() * omega
-                + b.a_ww * dw_d * dw_d
-                + b.a_theta * e_theta,
-            dw: dw.abs(),
-            dr: dr.abs(),
+        StateCore {
+            near: xi * xi + xq * xq <= 0.01 * b.drive_r2,
+            e_theta: theta - b.theta_r - (b.grad_theta[0] * xi + b.grad_theta[1] * xq),
+            dw: b.kp * (theta - b.theta_r) + (y[idx::Z] - r[idx::Z]),
+            q: std::array::from_fn(|k| (y[idx::MECH + k] - r[idx::MECH + k]) * b.inv_wq[k]),
         }
     }
-}
 
-impl StatePart {
-    /// `E` with the force terms of an interval (`noise_factors`).
-    #[inline]
-    fn bound(&self, (n_w, n_r): (f64, f64)) -> f64 {
-        self.e + self.dw * n_w + self.dr * n_r
+    /// [`state_core`](Self::state_core) at the rate `rate`: `e` infinite where the drive
+    /// phasor is not within a tenth of its length of the reference (a NaN fails the test too).
+    #[inline(always)]
+    fn state_part(&self, c: &StateCore, rate: f64) -> StatePart {
+        let b = &self.bound;
+        let dr = rate - self.key.rate_ref;
+        let (aw, ar) = (c.dw.abs(), dr.abs());
+        let e = b.a_pp[0][0] * aw * aw + 2.0 * b.a_pp[0][1] * aw * ar + b.a_pp[1][1] * ar * ar;
+        StatePart {
+            e: if c.near { e } else { f64::INFINITY },
+            dw: c.dw,
+            dr,
+            e_theta: c.e_theta,
+            dwq: std::array::from_fn(|k| c.dw * c.q[k]),
+            drq: std::array::from_fn(|k| dr * c.q[k]),
+        }
     }
 }
 
 impl Bound {
-    /// The constants at the reference (differences of the right-hand side with `θ` and `ω`
-    /// apart, and along the steady states; steps of 1 % of the envelope's damping rate in
-    /// `ω` and 0.01 rad/s in the rate). `None` if the neighbouring steady states cannot be
-    /// found.
-    #[allow(clippy::too_many_arguments)]
+    /// `E` of an interval from its ends: the terms bounded as they are at the larger end; the
+    /// corrected ones (`e_θ`, `δω δQ`, `δΩ δQ`, held at their start values by the step) by
+    /// their change over the interval; the force terms with the interval's `noise_factors`.
+    #[inline]
+    fn interval(&self, s: &StatePart, e: &StatePart, (n_w, n_r): (f64, f64)) -> f64 {
+        let mut corrected = self.a_theta * (e.e_theta - s.e_theta).abs();
+        for k in 0..4 {
+            corrected += self.a_omega[k] * (e.dwq[k] - s.dwq[k]).abs()
+                + self.a_rate[k] * (e.drq[k] - s.drq[k]).abs();
+        }
+        s.e.max(e.e)
+            + corrected
+            + s.dw.abs().max(e.dw.abs()) * n_w
+            + s.dr.abs().max(e.dr.abs()) * n_r
+    }
+}
+
+impl Bound {
+    /// The corrections and constants at the reference: the mixed derivatives accurately (the
+    /// mechanical columns are affine in `Q`, so differences over a whole scale; Richardson's
+    /// central differences in `ω` at 1 and 2 rad/s and in `Ω` at 0.25 and 0.5 rad/s), the
+    /// bounded terms by plain differences (1 % of the envelope's damping rate in `ω`, 0.01
+    /// rad/s in `Ω`).
     fn new(
         core: &Core,
         y_r: &[f64; N],
@@ -649,117 +742,108 @@ impl Bound {
         let theta_r = phase_detector(y_r[idx::DRIVE + 1], y_r[idx::DRIVE]);
         let m = &core.mech;
         let width = (m.c[0][0] / (2.0 * m.m)).abs();
-        let (ew, er) = (1e-2 * width, 1e-2);
+        let eps = [1e-2 * width, 1e-2];
         let zero = [0.0; NOISE_INPUTS];
-        // ‖P₁ v‖_w: the effect over the interval of a remainder v held over it.
-        let effect = |v: &[f64; N]| -> f64 {
-            let pv = matvec(p1, v);
-            pv.iter()
+        // ‖v‖_w of an effect over the interval.
+        let size = |v: &[f64; N]| -> f64 {
+            v.iter()
                 .zip(w)
                 .map(|(a, b)| a.abs() / b)
                 .fold(0.0, f64::max)
         };
-        // The tangent of the steady states.
-        let (yp, _) = core.steady_state(rate_r + er, omega_r)?;
-        let (ym, _) = core.steady_state(rate_r - er, omega_r)?;
-        let tangent: [f64; N] = std::array::from_fn(|i| (yp[i] - ym[i]) / (2.0 * er));
-        let on = |sigma: f64| -> [f64; N] { std::array::from_fn(|i| y_r[i] + tangent[i] * sigma) };
-        let f0 = core.full(y_r, &zero, rate_r);
-        let (fp, fm) = (
-            core.full(&on(er), &zero, rate_r + er),
-            core.full(&on(-er), &zero, rate_r - er),
-        );
-        let vtt: [f64; N] =
-            std::array::from_fn(|i| 0.5 * (fp[i] - 2.0 * f0[i] + fm[i]) / (er * er));
-        let a_tt = effect(&vtt);
-        // The Jacobian along t, column by column (central differences at both neighbours).
-        let (yp, ym) = (on(er), on(-er));
-        let mut a_t = [0.0; 7];
-        for (&j, a) in NONLINEAR.iter().zip(a_t.iter_mut()) {
-            let dj = FD_REL * w[j] / rtol;
-            let col = |y: &[f64; N], rate: f64| -> [f64; N] {
-                let (mut u, mut l) = (*y, *y);
-                u[j] += dj;
-                l[j] -= dj;
-                let (fu, fl) = (core.full(&u, &zero, rate), core.full(&l, &zero, rate));
-                std::array::from_fn(|i| (fu[i] - fl[i]) / (u[j] - l[j]))
-            };
-            let (cp, cm) = (col(&yp, rate_r + er), col(&ym, rate_r - er));
-            let v: [f64; N] = std::array::from_fn(|i| (cp[i] - cm[i]) / (2.0 * er) * w[j]);
-            *a = effect(&v);
-        }
         // F at ω_r + δω, rate_r + δΩ with the state, noise and θ given.
-        let at = |y: &[f64; N], n: &[f64; NOISE_INPUTS], dw: f64, dr: f64, theta: f64| {
-            core.eval(y, n, theta, omega_r + dw, rate_r + dr)
+        let at = |y: &[f64; N], n: &[f64; NOISE_INPUTS], dp: [f64; 2], theta: f64| {
+            core.eval(y, n, theta, omega_r + dp[0], rate_r + dp[1])
         };
-        let mut a_q = [0.0; 4];
-        for (k, a) in a_q.iter_mut().enumerate() {
+        // P₁ ∂ₚ J[:, Qₖ] for p = ω (0) or Ω (1).
+        let mixed = |p: usize, k: usize| -> [f64; N] {
             let j = idx::MECH + k;
-            let dj = FD_REL * w[j] / rtol;
+            let s = w[j] / rtol;
             let (mut yu, mut yl) = (*y_r, *y_r);
-            yu[j] += dj;
-            yl[j] -= dj;
-            let col = |dw: f64| -> [f64; N] {
-                let (u, l) = (
-                    at(&yu, &zero, dw, 0.0, theta_r),
-                    at(&yl, &zero, dw, 0.0, theta_r),
-                );
-                std::array::from_fn(|i| (u[i] - l[i]) / (yu[j] - yl[j]))
+            yu[j] += s;
+            yl[j] -= s;
+            let h = [1.0, 0.25][p];
+            let dcol = |e: f64| -> [f64; N] {
+                let mut dp = [0.0; 2];
+                dp[p] = e;
+                let neg = [-dp[0], -dp[1]];
+                let (a, b) = (at(&yu, &zero, dp, theta_r), at(&yl, &zero, dp, theta_r));
+                let (c, d) = (at(&yu, &zero, neg, theta_r), at(&yl, &zero, neg, theta_r));
+                std::array::from_fn(|i| ((a[i] - b[i]) - (c[i] - d[i])) / (4.0 * s * e))
             };
-            let (cu, cl) = (col(ew), col(-ew));
-            let v: [f64; N] = std::array::from_fn(|i| (cu[i] - cl[i]) / (2.0 * ew) * w[j]);
-            *a = effect(&v);
+            let (d1, d2) = (dcol(h), dcol(2.0 * h));
+            let v: [f64; N] = std::array::from_fn(|i| (4.0 * d1[i] - d2[i]) / 3.0);
+            matvec(p1, &v)
+        };
+        let m_omega: [[f64; N]; 4] = std::array::from_fn(|k| mixed(0, k));
+        let m_rate: [[f64; N]; 4] = std::array::from_fn(|k| mixed(1, k));
+        let a_omega = std::array::from_fn(|k| size(&m_omega[k]) * w[idx::MECH + k]);
+        let a_rate = std::array::from_fn(|k| size(&m_rate[k]) * w[idx::MECH + k]);
+        let unit = |i: usize, s: f64| -> [f64; 2] {
+            let mut v = [0.0; 2];
+            v[i] = s * eps[i];
+            v
+        };
+        let f0 = at(y_r, &zero, [0.0; 2], theta_r);
+        let mut a_pp = [[0.0; 2]; 2];
+        for i in 0..2 {
+            for j in 0..2 {
+                let v: [f64; N] = if i == j {
+                    let (a, b) = (
+                        at(y_r, &zero, unit(i, 1.0), theta_r),
+                        at(y_r, &zero, unit(i, -1.0), theta_r),
+                    );
+                    std::array::from_fn(|k| 0.5 * (a[k] - 2.0 * f0[k] + b[k]) / (eps[i] * eps[i]))
+                } else {
+                    let pp = |si: f64, sj: f64| {
+                        let mut d = unit(i, si);
+                        d[j] = sj * eps[j];
+                        at(y_r, &zero, d, theta_r)
+                    };
+                    let (a, b, c, d) = (pp(1.0, 1.0), pp(1.0, -1.0), pp(-1.0, 1.0), pp(-1.0, -1.0));
+                    std::array::from_fn(|k| {
+                        0.5 * (a[k] - b[k] - c[k] + d[k]) / (4.0 * eps[i] * eps[j])
+                    })
+                };
+                a_pp[i][j] = size(&matvec(p1, &v));
+            }
         }
-        let (wu, wl) = (
-            at(y_r, &zero, ew, 0.0, theta_r),
-            at(y_r, &zero, -ew, 0.0, theta_r),
-        );
-        let vww: [f64; N] =
-            std::array::from_fn(|i| 0.5 * (wu[i] - 2.0 * f0[i] + wl[i]) / (ew * ew));
-        let a_ww = effect(&vww);
         let mut a_force = [[0.0; 4]; 2];
         for (p, row) in a_force.iter_mut().enumerate() {
-            let (dw, dr) = if p == 0 { (ew, 0.0) } else { (0.0, er) };
-            let e = if p == 0 { ew } else { er };
-            let (bu, bl) = (
-                at(y_r, &zero, dw, dr, theta_r),
-                at(y_r, &zero, -dw, -dr, theta_r),
-            );
+            let (up, dn) = (unit(p, 1.0), unit(p, -1.0));
+            let (bu, bl) = (at(y_r, &zero, up, theta_r), at(y_r, &zero, dn, theta_r));
             for (k, a) in row.iter_mut().enumerate() {
                 let mut nk = zero;
                 nk[k] = 1.0;
-                let (u, l) = (
-                    at(y_r, &nk, dw, dr, theta_r),
-                    at(y_r, &nk, -dw, -dr, theta_r),
-                );
+                let (u, l) = (at(y_r, &nk, up, theta_r), at(y_r, &nk, dn, theta_r));
                 let v: [f64; N] =
-                    std::array::from_fn(|i| ((u[i] - bu[i]) - (l[i] - bl[i])) / (2.0 * e));
-                *a = effect(&v);
+                    std::array::from_fn(|i| ((u[i] - bu[i]) - (l[i] - bl[i])) / (2.0 * eps[p]));
+                *a = size(&matvec(p1, &v));
             }
         }
         let kp = core.model.electronics.gains.kp;
-        let dt = 1e-6;
         let (ta, tb) = (
-            at(y_r, &zero, 0.0, 0.0, theta_r + dt),
-            at(y_r, &zero, 0.0, 0.0, theta_r - dt),
+            at(y_r, &zero, [0.0; 2], theta_r + 1.0),
+            at(y_r, &zero, [0.0; 2], theta_r - 1.0),
         );
-        let v: [f64; N] = std::array::from_fn(|i| {
-            (ta[i] - tb[i]) / (2.0 * dt) + kp * (wu[i] - wl[i]) / (2.0 * ew)
-        });
-        let a_theta = effect(&v);
+        let f_omega = core.omega_derivative(y_r, theta_r, omega_r, rate_r);
+        let v: [f64; N] = std::array::from_fn(|i| (ta[i] - tb[i]) / 2.0 + kp * f_omega[i]);
+        let v_theta = matvec(p1, &v);
         let drive_r2 = y_r[idx::DRIVE].powi(2) + y_r[idx::DRIVE + 1].powi(2);
         let bound = Bound {
             theta_r,
             kp,
             drive_r2,
-            tangent,
-            a_tt,
-            a_t,
-            a_q,
-            a_ww,
+            grad_theta: [-y_r[idx::DRIVE + 1] / drive_r2, y_r[idx::DRIVE] / drive_r2],
+            a_theta: size(&v_theta),
+            v_theta,
+            m_omega,
+            m_rate,
+            a_omega,
+            a_rate,
+            a_pp,
             a_force,
-            a_theta,
-            inv_w: std::array::from_fn(|k| 1.0 / w[NONLINEAR[k]]),
+            inv_wq: std::array::from_fn(|k| 1.0 / w[idx::MECH + k]),
         };
         bound.is_finite().then_some(bound)
     }
@@ -776,19 +860,17 @@ impl Bound {
     }
 
     fn is_finite(&self) -> bool {
-        let v = [
-            self.theta_r,
-            self.drive_r2,
-            self.a_tt,
-            self.a_ww,
-            self.a_theta,
-        ];
+        let v = [self.theta_r, self.drive_r2, self.a_theta];
         v.iter()
-            .chain(&self.tangent)
-            .chain(&self.a_t)
-            .chain(&self.a_q)
+            .chain(&self.grad_theta)
+            .chain(&self.v_theta)
+            .chain(self.m_omega.iter().flatten())
+            .chain(self.m_rate.iter().flatten())
+            .chain(&self.a_omega)
+            .chain(&self.a_rate)
+            .chain(self.a_pp.iter().flatten())
             .chain(self.a_force.iter().flatten())
-            .chain(&self.inv_w)
+            .chain(&self.inv_wq)
             .all(|x| x.is_finite())
             && self.drive_r2 > 0.0
     }

@@ -481,6 +481,7 @@ impl Gyro {
             p.cooldown = cooldown0;
             p.stats = stats0;
             self.fast.stats = fast0;
+            self.fast.forget_state();
             if let Some(c) = saved {
                 p.operator = c;
             }
@@ -517,9 +518,8 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         let mut model = None;
-        let mut continues = false;
         let Some(b) = bank else {
-            return self.interval(&mut model, &mut continues, None, 0.0, h, true, y, saved);
+            return self.interval(&mut model, None, 0.0, h, true, y, saved);
         };
         let hn = b.sample_period();
         // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
@@ -541,16 +541,7 @@ impl Gyro {
             let held = b.held();
             // A whole grid interval (length h_n exactly) may take the fast path.
             let whole = hs == hn;
-            self.interval(
-                &mut model,
-                &mut continues,
-                Some(&held),
-                tau0,
-                hs,
-                whole,
-                y,
-                saved,
-            )?;
+            self.interval(&mut model, Some(&held), tau0, hs, whole, y, saved)?;
             if completes {
                 b.next()?;
             } else {
@@ -573,13 +564,11 @@ impl Gyro {
 
     /// One segment `[τ₀, τ₀ + hs]` of the step with the noise `held` (if any): the fast path
     /// where it applies (a whole grid interval, or the step without noise), else
-    /// [`segment`](Self::segment) with the step's model. `continues` says that the previous
-    /// segment of this step was a fast one (and is updated).
+    /// [`segment`](Self::segment) with the step's model.
     #[allow(clippy::too_many_arguments)]
     fn interval(
         &mut self,
         model: &mut Option<StepModel>,
-        continues: &mut bool,
         held: Option<&Held>,
         tau0: f64,
         hs: f64,
@@ -589,13 +578,13 @@ impl Gyro {
     ) -> Result<(), GyroError> {
         if whole && self.fast_applies() {
             let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-            if self.fast_interval(model, *continues, held, tau0, hs, &mut ye)? {
+            if self.fast_interval(model, held, tau0, hs, &mut ye)? {
                 y[..ENVELOPE_DIM].copy_from_slice(&ye);
-                *continues = true;
                 return Ok(());
             }
         }
-        *continues = false;
+        // The state now moves otherwise than by the fast path.
+        self.fast.forget_state();
         let m = self.model_in(model)?;
         let terms = match held {
             Some(h) => m.noise_terms(h, self.cal.scale_factor),
@@ -668,7 +657,6 @@ impl Gyro {
     fn fast_interval(
         &mut self,
         model: &mut Option<StepModel>,
-        continues: bool,
         held: Option<&Held>,
         tau0: f64,
         hs: f64,
@@ -704,9 +692,7 @@ impl Gyro {
             };
             self.fast.build(&key, &cx);
         }
-        Ok(self
-            .fast
-            .step(&key, continues, y, rate0, rate1, noise.as_ref()))
+        Ok(self.fast.step(&key, y, rate0, rate1, noise.as_ref()))
     }
 
     /// Choose whether the envelope fidelity takes the held-coefficient fast path where its
