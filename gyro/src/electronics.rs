@@ -166,13 +166,7 @@ impl Loop {
         phase_detector(y[idx::DRIVE + 1], y[idx::DRIVE])
     }
 
-    /// NCO frequency `ω = ω_c + K_p θ + z`.
-    #[inline]
-    pub fn omega(&self, y: &[f64]) -> f64 {
-        self.omega_at(y, Self::theta(y))
-    }
-
-    /// NCO frequency for a phase detector output `θ` already computed from `y`.
+    /// NCO frequency `ω = ω_c + K_p θ + z` for the phase detector output `θ` computed from `y`.
     #[inline]
     pub fn omega_at(&self, y: &[f64], theta: f64) -> f64 {
         self.omega_c + self.gains.kp * theta + y[idx::Z]

@@ -161,6 +161,9 @@ pub(super) struct Slot {
     g1: [f64; N],
     /// `P₁ N` by columns.
     gamma: [[f64; N]; NOISE_INPUTS],
+    /// The columns of `Φ` and `P₁ N` that only reach [`OUTPUT_ROWS`].
+    phi_out: [bool; N],
+    gamma_out: [bool; NOISE_INPUTS],
     bound: Bound,
 }
 
@@ -245,7 +248,8 @@ impl FastPath {
         // Round to the nearest integer (ties to even) by adding and removing 1.5 · 2⁵² (exact
         // for |x| < 2⁵¹; rates are far below); no libm call.
         const ROUND: f64 = 6_755_399_441_055_744.0;
-        let x = rate / RATE_BUCKET;
+        // RATE_BUCKET is a power of two: multiplying by its inverse is exact.
+        let x = rate * (1.0 / RATE_BUCKET);
         if x.abs() < 4.0e15 {
             ((x + ROUND) - ROUND) * RATE_BUCKET
         } else {
@@ -265,6 +269,7 @@ impl FastPath {
         }
     }
 
+    #[inline]
     fn find(&self, key: &Key) -> Option<usize> {
         if self.slots.get(self.last).is_some_and(|s| s.key == *key) {
             return Some(self.last);
@@ -343,6 +348,37 @@ impl FastPath {
         *y = y1;
         self.stats.fast_steps += 1;
         true
+    }
+}
+
+/// The rows of the sense pairs, `z` and `ψ`: where the columns of the states and inputs that
+/// only reach the outputs (the sense filter and `ψ` feed nothing back; the current noise and
+/// the bias enter the sense filter only) have all their nonzeros, exactly (the `φ`s of a
+/// block-triangular matrix are block-triangular).
+const OUTPUT_ROWS: std::ops::Range<usize> = idx::SENSE..idx::PSI + 1;
+
+/// Whether a column is zero outside [`OUTPUT_ROWS`].
+fn output_only(col: &[f64; N]) -> bool {
+    (0..N)
+        .filter(|i| !OUTPUT_ROWS.contains(i))
+        .all(|i| col[i] == 0.0)
+}
+
+/// `y += Σₖ m[k] x[k]`, the columns marked `out` over [`OUTPUT_ROWS`] only (the same sums: the
+/// rows left out add zeros).
+#[inline(always)]
+fn add_columns<const K: usize>(y: &mut [f64; N], m: &[[f64; N]; K], x: &[f64; K], out: &[bool; K]) {
+    for k in 0..K {
+        let (c, v) = (&m[k], x[k]);
+        if out[k] {
+            for i in OUTPUT_ROWS {
+                y[i] += c[i] * v;
+            }
+        } else {
+            for i in 0..N {
+                y[i] += c[i] * v;
+            }
+        }
     }
 }
 
@@ -609,6 +645,8 @@ impl Slot {
         finite.then_some(Slot {
             key: *key,
             y_ref: y_r,
+            phi_out: std::array::from_fn(|k| output_only(&d.phi[k])),
+            gamma_out: std::array::from_fn(|k| output_only(&gamma[k])),
             phi: d.phi,
             c,
             g0,
@@ -637,7 +675,8 @@ impl Slot {
             rotate_sense(&mut y0, z.phase, 1.0);
         }
         let x: [f64; N] = std::array::from_fn(|i| y0[i] - self.y_ref[i]);
-        let mut y1 = matvec(&self.phi, &x);
+        let mut y1 = [0.0; N];
+        add_columns(&mut y1, &self.phi, &x, &self.phi_out);
         // The second-order terms held at their start values: the phase detector's curvature
         // and the NCO frequency offset times the mechanical deviation.
         let b = &self.bound;
@@ -652,14 +691,15 @@ impl Slot {
         }
         let (d0, dd) = (rate0 - self.key.rate_ref, rate1 - rate0);
         for i in 0..N {
-            y1[i] += self.c[i] + self.g0[i] * d0 + self.g1[i] * dd;
+            y1[i] += self.c[i] + self.g0[i] * d0;
+        }
+        if dd != 0.0 {
+            for i in 0..N {
+                y1[i] += self.g1[i] * dd;
+            }
         }
         if let Some(z) = noise {
-            for (g, &v) in self.gamma.iter().zip(&z.n) {
-                for i in 0..N {
-                    y1[i] += g[i] * v;
-                }
-            }
+            add_columns(&mut y1, &self.gamma, &z.n, &self.gamma_out);
         }
         for i in 0..N {
             y1[i] += self.y_ref[i];

@@ -786,7 +786,7 @@ impl Gyro {
             Some(b) => NoiseTerms::new(&cache.force_l, &b.held(), sf),
             None => NoiseTerms::default(),
         };
-        let omega = self.electronics.omega(y);
+        let omega = self.electronics.omega_at(y, theta);
         out.drive_frequency = omega / TAU;
         out.frequency_split = cache.split_hz;
         match self.config.fidelity {
