@@ -1,57 +1,76 @@
 //! The envelope fidelity's held-coefficient fast path ([`FastPath`]): while the device
 //! matrices, the drive voltage and the noise of an interval are held and the loop is near its
 //! locked operating point, each interval is one precomputed exact transition of the system
-//! linearized there, checked by an a-priori bound on the neglected second-order remainder;
-//! otherwise the caller integrates the interval with the exponential/adaptive path.
+//! linearized there (with its leading second-order terms added), accepted when an a-priori
+//! bound on what is neglected stays within half a tolerance unit; otherwise the caller
+//! integrates the interval with the exponential/adaptive path.
 //!
 //! # Linearization
-//! For a key `(temperature, setting, V_d, Ω_r, h)` the reference `y_r` is the locked steady
-//! state of the envelope equations at the rate `Ω_r`: the NCO frequency `ω_r` at which the
-//! steady pickoff phasor `η_d u_out·(jω Q)`, `D(ω, Ω_r) Q = b V_d`, has zero phase (Newton),
-//! the filters at their DC values, `z_r = ω_r − ω_c`. With `J` the Jacobian there (central
-//! differences, as the exponential propagator's), `f_r = f(y_r)` (zero but for `ψ' = ω_r − ω_c`),
-//! `f_Ω = ∂f/∂Ω` and `N` the map of the interval's noise
-//! `n = [Re F₁, Im F₁, Re F₂, Im F₂, Re N, Im N, bias, φ_n]`, the system
+//! An operator is built for a key `(temperature, setting, V_d, Ω_r, h)`. The reference `y_r`
+//! is the locked steady state of the envelope equations at the rate `Ω_r`: the NCO frequency
+//! `ω_r` at which the steady pickoff phasor `η_d u_out·(jωQ)`, `D(ω, Ω_r) Q = b V_d`, has zero
+//! phase (Newton), the filters at their DC values, `z_r = ω_r − ω_c`. `Ω_r` is the rate rounded
+//! to [`RATE_BUCKET`], so a varying rate moves between a few cached keys ([`SLOTS`]).
+//!
+//! With `θ` (phase detector), `ω` and `Ω` held, the right-hand side `F` is affine in the state
+//! and the noise, so the Jacobian `J` at `y_r` is assembled from differences over whole scales
+//! (exact to rounding), `F_θ`, the detector's gradient `(−Q_d, I_d)/r²` and `∂F/∂ω` (Richardson
+//! differences). Differences of the whole right-hand side over small steps would lose ~1e-6 of
+//! the mechanical columns to the cancellation of stiffness and inertia, which the sense channel
+//! sees: its tolerances are those of the rate signal, ~1e-3 of the drive's. With `f_r = f(y_r)`
+//! (zero but for `ψ' = ω_r − ω_c`), `f_Ω = ∂f/∂Ω` and `N` the map of the interval's noise
+//! `n = [Re F₁, Im F₁, Re F₂, Im F₂, Re N, Im N, Re b, Im b]`, one interval of
 //!
 //! ```text
 //! y' = f_r + J (y − y_r) + f_Ω (Ω(τ) − Ω_r) + N n + R
 //! ```
 //!
-//! with the rate linear in time over the interval and `n` held is stepped exactly
-//! ([`Discretization`]): `y₁ = y_r + Φ (y₀ − y_r) + P₁ f_r + P₁ f_Ω δΩ₀ + P₂ f_Ω (δΩ₁ − δΩ₀) + P₁ N n`.
-//! `Ω_r` is the rate rounded to [`RATE_BUCKET`], so a slowly varying rate moves between a few
-//! cached keys.
+//! with the rate linear in time and `n` held is exact ([`Discretization`]):
+//! `y₁ = y_r + Φ (y₀ − y_r) + P₁ f_r + P₁ f_Ω δΩ₀ + P₂ f_Ω (δΩ₁ − δΩ₀) + P₁ N n + (corrections)`.
+//! The demodulation phase jitter `φ_n` rotates the sense demodulator's input; the sense filter
+//! feeds nothing back and is the same on both lanes, so in the frame `e^{jφ_n}` × its state the
+//! interval is the system without jitter (the bias then has a quadrature part, `b = e^{jφ_n}`
+//! × bias): the step rotates the sense pairs in and back out, and `φ_n` leaves no remainder.
 //!
-//! # The remainder and its bound
-//! Nothing but the remainder `R` is neglected. The right-hand side is affine in the state and
-//! the noise for fixed `p = (ω, Ω, φ_n)` and phase detector output `θ`, and `p` acts only on the
-//! mechanical columns, so to second order
-//!
-//! ```text
-//! R = Σᵢ δpᵢ (∂ₚᵢ F_Q δQ + ∂ₚᵢ F_n n) + ½ Σᵢⱼ ∂²F/∂pᵢ∂pⱼ δpᵢ δpⱼ + (F_θ + K_p F_ω) e_θ,
-//! ```
-//!
-//! `δω = K_p δθ + δz`, `e_θ` the curvature error of `atan2` (`|e_θ| ≤ 2 |δ(I_d, Q_d)|² / |(I_d, Q_d)_r|²`
-//! while the drive phasor is within half its length of the reference). The norms of these
-//! derivatives in the tolerance-weighted max norm (`w = atol`) are computed by differences at
-//! the build; per interval the bound
+//! # The remainder: corrected and bounded
+//! `F` depends nonlinearly on the state only through `θ = atan2(Q_d, I_d)` and through `ω` and
+//! `Ω` multiplying the mechanical phasors `Q`, so to second order
 //!
 //! ```text
-//! E = ‖P₁‖_w · ( Σᵢ |δpᵢ| (cᵢ ‖δQ‖_w + dᵢ ‖F‖) + c_φ |φ_n| ‖N‖ + ½ Σᵢⱼ cᵢⱼ |δpᵢ δpⱼ| + c_θ e_θ )
+//! R = (F_θ + K_p F_ω) e_θ + ∂²F/∂ω∂Q δω δQ + ∂²F/∂Ω∂Q δΩ δQ
+//!     + ½ Σ ∂²F/∂pᵢ∂pⱼ δpᵢ δpⱼ + Σ ∂ₚ(∂F/∂Fⱼ) δp Fⱼ,      p = (ω, Ω),
 //! ```
 //!
-//! (a few dozen flops) is evaluated at both ends of the interval, and the step is accepted when
-//! both are at most [`ACCEPT`] (half the tolerance unit the exponential step's error test
-//! allows, for the variation of the remainder between the ends). Third-order terms are smaller
-//! by the relative deviations (≲ 1e-3 where the bound passes). A rejected interval is left to
-//! the caller, from the same state: the decision and the arithmetic depend only on the state,
-//! the inputs and the interval (never on how the communication steps cover the noise grid).
+//! `e_θ` the detector's curvature error, `δω = K_p δθ + δz`, `δΩ = Ω − Ω_r`. The first three
+//! terms (the phase detector; the NCO frequency offset and the rate acting on the mechanical
+//! deviation, the Coriolis coupling of noise-driven motion) are added to the step with their
+//! values at the interval's start held over it (`P₁ v` times the factor; without them the
+//! noise-driven deviations left a coherent error of ~1e-8 of full scale over 0.1 s). What the
+//! step neglects is then their change over the interval, the `δp²` terms and the force noise
+//! times `δp`; each is bounded by the size of its effect, `‖P₁ v‖_w` in the tolerance-weighted
+//! max norm (`w = atol`) per unit of its factor, computed at the build, so the bound of an
+//! interval
+//!
+//! ```text
+//! E = a_θ |Δe_θ| + Σₖ (a_ωₖ |Δ(δω δQₖ)| + a_Ωₖ |Δ(δΩ δQₖ)|) + max(½ Σ a_ij |δpᵢ δpⱼ|)
+//!     + max|δω| Σⱼ a_Fωⱼ |Fⱼ| + max|δΩ| Σⱼ a_FΩⱼ |Fⱼ|
+//! ```
+//!
+//! (Δ: end minus start, max: over the ends) costs a few dozen flops; the step is accepted when
+//! `E ≤` [`ACCEPT`], half the unit the exponential step's error test allows (for the
+//! curvature of the terms between the ends), and when the drive phasor is within a tenth of
+//! its length of the reference. Third-order terms are smaller by the relative deviations
+//! (≲ 1e-5 in lock). A rejected interval is left to the caller from the same state: the
+//! decision and the arithmetic depend only on the state, the inputs and the interval, never on
+//! how the communication steps cover the noise grid.
 //!
 //! # Cost
-//! A step is one 14×14 product, an 8-column noise product (with noise) and the two bounds.
-//! A build is ~220 right-hand-side evaluations (reference, Jacobian, bound constants) and one
-//! `φ` computation; keys are cached ([`SLOTS`]) and a key whose build failed is remembered.
-//! The cache is derived data: it is rebuilt, bit for bit, from the key (not serialized).
+//! A step is one 14×14 product (the columns of the sense pairs and `ψ` over their rows only),
+//! four-column corrections, the noise columns (with noise) and the bound, whose state part is
+//! computed once per grid point. A build is ~170 right-hand-side evaluations (reference,
+//! Jacobian, corrections, bound constants) and one `φ` computation, ~20 µs; a key whose build
+//! failed is remembered. The operators are derived data: rebuilt, bit for bit, from their keys
+//! (not serialized).
 
 use super::io::Inputs;
 use super::model::{dot_c, Mech, NoiseTerms, StepModel, C, ENVELOPE_DIM};
@@ -104,8 +123,8 @@ pub(super) const ACCEPT: f64 = 0.5;
 pub struct FastStats {
     /// Intervals propagated by a precomputed transition.
     pub fast_steps: u64,
-    /// Eligible intervals whose remainder bound exceeded [`ACCEPT`] (integrated by the
-    /// exponential/adaptive path instead).
+    /// Eligible intervals whose remainder bound exceeded half a tolerance unit, or whose
+    /// operator could not be built (integrated by the exponential/adaptive path instead).
     pub fallbacks: u64,
     /// Operators built.
     pub builds: u64,

@@ -1,6 +1,6 @@
 //! The closed-loop [`Gyro`]: initialization and calibration ([`Gyro::new`], [`Calibrated`]),
 //! inputs and their derivatives, one communication step ([`Gyro::advance`]: the noise-grid
-//! segments, the envelope fidelity's exponential substeps and their adaptive fallback, the
+//! segments, the envelope fidelity's fast path, exponential substeps and adaptive fallback, the
 //! carrier fidelity's integration, roll-back on failure), and the outputs.
 
 use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};

@@ -54,6 +54,16 @@
 //! derivatives), the substep is integrated with [`Dop853`](solver::ode::Dop853) instead (not stiff: its fastest
 //! eigenvalue is the filter's `ω_f`).
 //!
+//! Ahead of that, while the device matrices and the drive voltage are held, the loop is near
+//! its locked operating point and the rate changes slowly (only the rate may vary within the
+//! step), each step without noise, or each noise-grid interval with it, takes the
+//! held-coefficient fast path (`fast.rs`): one precomputed exact transition of the
+//! loop linearized at its locked steady state (rate first-order hold and the interval's noise
+//! included), its leading second-order terms added, accepted when an a-priori bound on the rest
+//! is within half a tolerance unit; where it declines (acquisition, a rate step, a new
+//! coefficient or temperature while the loop follows) the exponential substeps take the
+//! interval. [`Gyro::set_fast_propagation`] switches it off, [`Gyro::fast_stats`] counts it.
+//!
 //! # Initialization
 //! At construction the device is calibrated at the initial inputs: with `auto_align` the
 //! closed-form `α_in`, `α_out`, tuning gain are applied (then the corresponding inputs are
@@ -71,10 +81,12 @@
 //! # Files
 //! - `io.rs`: the configuration, inputs and outputs ([`GyroConfig`], [`Inputs`], [`Outputs`]).
 //! - `model.rs`: the step model and the two right-hand sides.
+//! - `fast.rs`: the envelope fidelity's held-coefficient fast path and its operators.
 //! - `gyro.rs`: the [`Gyro`] itself — initialization, `advance`, segments, outputs.
 //! - `serialize.rs`: saving and restoring a [`Gyro`].
 //!
-//! In dependency order: `io` ← `model` ← `gyro` ← `serialize`; this file only re-exports.
+//! In dependency order: `io` ← `model` ← `fast` ← `gyro` ← `serialize`; this file only
+//! re-exports.
 
 mod fast;
 mod gyro;
