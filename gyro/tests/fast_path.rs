@@ -305,6 +305,33 @@ fn a_temperature_ramp_is_not_fast() {
     assert!(st.fast_steps > held.fast_steps + 10, "{st:?}");
 }
 
+/// A rate that sweeps through the rate buckets within milliseconds (crosscheck's 100 Hz,
+/// 50 deg/s sine: up to 550 rad/s²) would build an operator every few steps: those steps take
+/// the exponential path, and only the slow stretches at the sine's peaks are fast.
+#[test]
+fn a_fast_sweeping_rate_takes_the_exponential_path() {
+    let s = Scenario {
+        name: "sine_rate_100hz",
+        alignment: Alignment::Auto,
+        rate: RateProfile::Sine {
+            dps: 50.0,
+            hz: 100.0,
+        },
+    };
+    let mut g = s.gyro(&GyroConfig::default(), Fidelity::Envelope).unwrap();
+    let h = 1e-3;
+    for k in 0..20 {
+        let t = k as f64 * h;
+        let (r0, r1) = (s.rate.at(t), s.rate.at(t + h));
+        g.set_input(Input::Rate, r0).unwrap();
+        g.set_input_derivative(Input::Rate, (r1 - r0) / h).unwrap();
+        g.advance(h).unwrap();
+    }
+    let st = g.fast_stats();
+    assert!(st.builds <= 2 && st.fast_steps <= 2, "{st:?}");
+    assert!(g.propagator_stats().exponential_steps >= 18);
+}
+
 /// Switched off, the fast path is not tried and the exponential path runs as before.
 #[test]
 fn switched_off_it_is_the_exponential_path() {

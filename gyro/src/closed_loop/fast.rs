@@ -70,7 +70,11 @@
 //! computed once per grid point. A build is ~170 right-hand-side evaluations (reference,
 //! Jacobian, corrections, bound constants) and one `φ` computation, ~20 µs; a key whose build
 //! failed is remembered. The operators are derived data: rebuilt, bit for bit, from their keys
-//! (not serialized).
+//! (not serialized). A rate whose derivative would leave its bucket within [`RATE_HOLD`]
+//! (crosscheck's 100 Hz sine) would build an operator every few steps for a few fast steps
+//! each, costlier than the exponential steps they replace: such steps take the exponential
+//! path (a decision on the input derivative alone, so it does not depend on which operators
+//! happen to be cached).
 
 use super::io::Inputs;
 use super::model::{dot_c, Mech, NoiseTerms, StepModel, C, ENVELOPE_DIM};
@@ -115,6 +119,9 @@ impl IntervalNoise {
 pub(super) const SLOTS: usize = 16;
 /// Rate quantum of the reference points (rad/s, 1.8 deg/s).
 pub(super) const RATE_BUCKET: f64 = 1.0 / 32.0;
+/// Shortest time a varying rate is to stay within one bucket for the fast path (s): 20 ms,
+/// |dΩ/dt| ≤ 1.56 rad/s² (90 deg/s²).
+pub(super) const RATE_HOLD: f64 = 20e-3;
 /// Largest accepted remainder bound at either end of an interval, in tolerance units.
 pub(super) const ACCEPT: f64 = 0.5;
 
@@ -260,6 +267,13 @@ impl FastPath {
             memo: None,
             stats: FastStats::default(),
         }
+    }
+
+    /// Whether a rate derivative (rad/s²) lets the rate stay within one [`RATE_BUCKET`] for at
+    /// least [`RATE_HOLD`]: a faster rate would build an operator (~20 µs) every few steps, so
+    /// those steps take the exponential path.
+    pub(super) fn rate_is_slow(d_rate: f64) -> bool {
+        d_rate.abs() * RATE_HOLD <= RATE_BUCKET
     }
 
     /// The reference rate of a rate (rounded to [`RATE_BUCKET`]).

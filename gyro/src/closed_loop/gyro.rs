@@ -639,15 +639,20 @@ impl Gyro {
     }
 
     /// Whether the fast path applies to this step at all: the envelope fidelity, exponential
-    /// propagation on (not the adaptive reference), the fast path on, and nothing but the
-    /// rate varying within the step (device matrices and drive voltage held).
+    /// propagation on (not the adaptive reference), the fast path on, nothing but the rate
+    /// varying within the step (device matrices and drive voltage held), and the rate slow
+    /// enough to stay with one operator for many steps.
     fn fast_applies(&self) -> bool {
         let d = &self.d_inputs;
         let aligned = self.config.electronics.auto_align;
         let held = d.temperature == 0.0
             && d.drive_voltage == 0.0
             && (aligned || (d.alpha_in == 0.0 && d.alpha_out == 0.0 && d.tuning_gain == 0.0));
-        self.config.fidelity == Fidelity::Envelope && self.exponential && self.fast.enabled && held
+        self.config.fidelity == Fidelity::Envelope
+            && self.exponential
+            && self.fast.enabled
+            && held
+            && FastPath::rate_is_slow(d.rate)
     }
 
     /// The fast path over `[τ₀, τ₀ + hs]` (see [`fast`](super::fast)) with the noise `held`:
