@@ -310,6 +310,37 @@ pub(crate) fn nco_sin_cos(phi: f64) -> (f64, f64) {
     )
 }
 
+/// Largest phase (rad) that [`nco_phase_wrap`] reduces itself: `k = φ/2π < 2¹⁷`, so `k`
+/// times either part of `2π` is exact. A 1 ms step adds `ω_c h` ≈ 2e4 rad to the anchor.
+const WRAP_MAX: f64 = 524_288.0;
+
+/// `φ.rem_euclid(2π)`, bit for bit, for the NCO phase at the end of a step (`0 ≤ φ <`
+/// [`WRAP_MAX`]) without `fmod`'s bit-by-bit division; `rem_euclid` elsewhere. With
+/// `2π = T_hi + T_lo` (`T_hi` the first 36 bits of the `f64` 2π, `T_lo` the rest) and `k`
+/// the nearest integer to `φ/2π`, `φ − k T_hi` is exact (both multiples of `ulp(φ)` or of
+/// 2⁻³³, the difference below 4 in magnitude, or Sterbenz for `k = 1`) and so is the
+/// subtraction of `k T_lo` (a multiple of 2⁻⁵⁰ below 4); the remainder in `[−π, π]` is
+/// moved into `[0, 2π)` by one exact addition (the sum is the exact remainder, which `fmod`
+/// returns, so it is representable).
+#[inline]
+pub(crate) fn nco_phase_wrap(phi: f64) -> f64 {
+    const T: f64 = std::f64::consts::TAU;
+    const T_HI: f64 = f64::from_bits(std::f64::consts::TAU.to_bits() & !((1 << 17) - 1));
+    const T_LO: f64 = T - T_HI;
+    // Adding and subtracting 1.5 · 2⁵² rounds to the nearest integer.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    if !(0.0..WRAP_MAX).contains(&phi) {
+        return phi.rem_euclid(T);
+    }
+    let k = (phi * (1.0 / T) + ROUND) - ROUND;
+    let r = (phi - k * T_HI) - k * T_LO;
+    if r < 0.0 {
+        r + T
+    } else {
+        r
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -401,6 +432,50 @@ mod tests {
             check(phi);
         }
         assert!(worst <= 3.0 * f64::EPSILON, "worst {worst:e}");
+    }
+
+    /// The phase wrap is `rem_euclid(2π)` to the bit: the split of 2π is exact, and over
+    /// the whole range (uniform, near multiples of 2π and of π, small, at the edges) and
+    /// outside it (libm) every result is the same.
+    #[test]
+    fn nco_phase_wrap_is_rem_euclid() {
+        const T: f64 = std::f64::consts::TAU;
+        let hi = f64::from_bits(T.to_bits() & !((1 << 17) - 1));
+        // The rest has at most 17 significant bits, so k T_lo is exact for k < 2¹⁷ too.
+        let lo = T - hi;
+        assert_eq!(hi + lo, T);
+        assert!(lo.to_bits().trailing_zeros() >= 52 - 17);
+        let mut rng = Pcg64::seed_from_u64(0x5eed_0a9c);
+        let check = |phi: f64| {
+            let (a, b) = (nco_phase_wrap(phi), phi.rem_euclid(T));
+            assert_eq!(a.to_bits(), b.to_bits(), "{phi:e}: {a:e} vs {b:e}");
+        };
+        for _ in 0..200_000 {
+            check(rng.random_range(0.0..WRAP_MAX));
+            check(rng.random_range(0.0..40.0));
+            check(rng.random_range(1.9e4..2.1e4));
+            let k = rng.random_range(0..83_000) as f64;
+            for m in [k * T, k * T + std::f64::consts::PI, (k + 0.5) * T] {
+                let u = m.to_bits();
+                for d in 0..4 {
+                    check(f64::from_bits(u + d));
+                    check(f64::from_bits(u.saturating_sub(d)));
+                }
+            }
+        }
+        for phi in [
+            0.0,
+            -0.0,
+            1e-300,
+            T,
+            WRAP_MAX * (1.0 - f64::EPSILON),
+            WRAP_MAX,
+            -1.0,
+        ] {
+            check(phi);
+            check(-phi);
+        }
+        assert!(nco_phase_wrap(f64::NAN).is_nan());
     }
 
     /// Beyond the reduction range and for non-finite phases it is `f64::sin_cos` exactly.

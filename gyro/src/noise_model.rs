@@ -192,7 +192,7 @@ pub(crate) struct Held {
 }
 
 /// The seeded sources of one gyro and the sample they are at.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub(crate) struct NoiseBank {
     config: NoiseConfig,
     h: f64,
@@ -210,6 +210,32 @@ pub(crate) struct NoiseBank {
     pub pos: f64,
     /// `(sin, cos)` of the current phase jitter.
     phase_sin_cos: (f64, f64),
+}
+
+impl Clone for NoiseBank {
+    fn clone(&self) -> Self {
+        NoiseBank {
+            white: self.white.clone(),
+            bias: self.bias.clone(),
+            phase: self.phase.clone(),
+            ..*self
+        }
+    }
+
+    /// Field by field, so that the flicker sources copy only their poles in use (the
+    /// roll-back copy is refreshed so every step).
+    fn clone_from(&mut self, source: &Self) {
+        self.config = source.config;
+        self.h = source.h;
+        self.decimation = source.decimation;
+        self.next_flicker = source.next_flicker;
+        self.white.clone_from(&source.white);
+        self.bias.clone_from(&source.bias);
+        self.phase.clone_from(&source.phase);
+        self.index = source.index;
+        self.pos = source.pos;
+        self.phase_sin_cos = source.phase_sin_cos;
+    }
 }
 
 impl NoiseBank {
@@ -267,7 +293,9 @@ impl NoiseBank {
         self.h
     }
 
-    /// Move forward to sample `k` (drawing every sample in between).
+    /// Move forward to sample `k` (drawing every sample in between): the reference
+    /// [`next`](Self::next) is tested against.
+    #[cfg(test)]
     pub fn advance_to(&mut self, k: u64) -> Result<(), GyroError> {
         if k < self.index {
             return Err(NoiseError::Rewind {
@@ -325,11 +353,28 @@ impl NoiseBank {
         }
     }
 
-    /// Move to the next sample (the current interval is complete).
-    pub fn next(&mut self) -> Result<(), GyroError> {
-        self.advance_to(self.index + 1)?;
+    /// Move to the next sample (the current interval is complete): what
+    /// [`advance_to`](Self::advance_to)`(index + 1)` does, one draw of each source without
+    /// its checks (the flicker sources when their next sample is due).
+    pub fn next(&mut self) {
+        for w in &mut self.white {
+            w.next_sample();
+        }
+        self.index += 1;
         self.pos = 0.0;
-        Ok(())
+        if self.index < self.next_flicker {
+            return;
+        }
+        // The flicker sources are at sample `index / decimation − 1` (`next_flicker` is the
+        // first white index of their next sample).
+        self.next_flicker += self.decimation;
+        if let Some(b) = &mut self.bias {
+            b.next_sample();
+        }
+        if let Some(p) = &mut self.phase {
+            p.next_sample();
+            self.update_phase_trig();
+        }
     }
 
     /// Every source's state words, in a fixed order.
@@ -491,6 +536,21 @@ mod tests {
         assert_eq!(a.held(), c.held());
         assert!(a.advance_to(99).is_err());
         assert!(c.restore(&saved[1..]).is_err());
+        // One sample at a time (`next`, crossing flicker samples every ten) is `advance_to`.
+        let mut d = NoiseBank::new(cfg).unwrap();
+        for _ in 0..100 {
+            d.next();
+        }
+        assert_eq!(d, a);
+        // The in-place copy (poles in use only) is a clone, from either side's pole count.
+        let mut e = NoiseBank::new(NoiseConfig {
+            bias_instability: 0.0,
+            ..cfg
+        })
+        .unwrap();
+        e.clone_from(&a);
+        assert_eq!(e, a);
+        assert_eq!(a.clone(), a);
         let other = NoiseBank::new(NoiseConfig { seed: 43, ..cfg }).unwrap();
         assert_ne!(other.held(), NoiseBank::new(cfg).unwrap().held());
     }

@@ -662,7 +662,7 @@ impl FlickerBand {
 
 /// Flicker (1/f) noise of one-sided PSD `h₋₁ / f` over a band, as a sum of exactly discretized
 /// Ornstein–Uhlenbeck processes (see the module docs).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct FlickerNoise {
     rng: NoiseRng,
     h_m1: f64,
@@ -682,8 +682,48 @@ pub struct FlickerNoise {
     value: f64,
 }
 
+impl Clone for FlickerNoise {
+    fn clone(&self) -> Self {
+        let mut c = FlickerNoise {
+            rng: self.rng.clone(),
+            corner: [0.0; MAX_FLICKER_POLES],
+            decay: [0.0; MAX_FLICKER_POLES],
+            drive: [0.0; MAX_FLICKER_POLES],
+            state: [0.0; MAX_FLICKER_POLES],
+            ..*self
+        };
+        c.copy_poles(self, self.poles);
+        c
+    }
+
+    /// Copies only the poles in use (the arrays are zero beyond them): a source refreshed in
+    /// place every step (a roll-back copy) moves its 17 poles, not all
+    /// [`MAX_FLICKER_POLES`].
+    fn clone_from(&mut self, source: &Self) {
+        let n = self.poles.max(source.poles);
+        self.rng.clone_from(&source.rng);
+        self.h_m1 = source.h_m1;
+        self.band = source.band;
+        self.h = source.h;
+        self.poles = source.poles;
+        self.pole_variance = source.pole_variance;
+        self.index = source.index;
+        self.value = source.value;
+        self.copy_poles(source, n);
+    }
+}
+
 impl FlickerNoise {
     const TAG: u64 = u64::from_be_bytes(*b"EGflick1");
+
+    /// The first `n` entries of every per-pole array from `source`.
+    fn copy_poles(&mut self, source: &Self, n: usize) {
+        self.corner[..n].copy_from_slice(&source.corner[..n]);
+        self.decay[..n].copy_from_slice(&source.decay[..n]);
+        self.drive[..n].copy_from_slice(&source.drive[..n]);
+        self.state[..n].copy_from_slice(&source.state[..n]);
+    }
+
     const PARAMS: usize = 5;
 
     /// Flicker noise of one-sided PSD `h_m1 / f` (units², ≥ 0) over `band`, sampled every `h`
@@ -920,6 +960,23 @@ mod tests {
             (base - ZIGGURAT_V).abs() < 5e-11 * ZIGGURAT_V,
             "base area {base}"
         );
+    }
+
+    /// The in-place copy moves only the poles in use and is a clone whichever side has more.
+    #[test]
+    fn flicker_clone_from_is_a_clone() {
+        let wide = FlickerNoise::new(1e-3, FlickerBand::new(1e-6, 100.0), 1e-3, 5, 1).unwrap();
+        let narrow = FlickerNoise::new(2e-3, FlickerBand::new(1.0, 100.0), 1e-3, 6, 2).unwrap();
+        assert!(wide.poles > narrow.poles);
+        for (a, b) in [(&wide, &narrow), (&narrow, &wide)] {
+            let mut c = a.clone();
+            assert_eq!(&c, a);
+            c.next_sample();
+            c.clone_from(b);
+            assert_eq!(&c, b);
+            assert_eq!(c.state, b.state);
+            assert_eq!(c.next_sample().to_bits(), b.clone().next_sample().to_bits());
+        }
     }
 
     #[test]

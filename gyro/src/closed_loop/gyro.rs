@@ -13,7 +13,7 @@ use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::{calibrate_quantized, quantize};
 use crate::device::{Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
-use crate::electronics::{idx, Electronics, Loop, PllGains};
+use crate::electronics::{idx, nco_phase_wrap, nco_sin_cos, Electronics, Loop, PllGains};
 use crate::error::{GyroError, Rule};
 use crate::noise_model::{force_factor, Held, NoiseBank};
 use crate::params::DeviceParams;
@@ -460,7 +460,8 @@ impl Gyro {
     /// Integrate the closed loop over `[t, t + h]`. On error the state is unchanged.
     pub fn advance(&mut self, h: f64) -> Result<(), GyroError> {
         GyroError::check_positive("step size", h)?;
-        self.inputs.at(&self.d_inputs, h).validate()?;
+        let end_inputs = self.inputs.at(&self.d_inputs, h);
+        end_inputs.validate()?;
         if !self.mech_cache_holds(&self.inputs) {
             self.mech_cache = Some(self.mech_for(&self.inputs)?);
         }
@@ -494,12 +495,12 @@ impl Gyro {
         self.noise = slot;
         // Fold the phase deviation into the anchor; ψ restarts at 0.
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
-        self.phase_anchor = phi.rem_euclid(TAU);
+        self.phase_anchor = nco_phase_wrap(phi);
         y[idx::PSI] = 0.0;
         self.state = y;
         self.time += h;
         if self.d_inputs != Inputs::ZERO {
-            self.inputs = self.inputs.at(&self.d_inputs, h);
+            self.inputs = end_inputs;
         }
         Ok(())
     }
@@ -543,7 +544,7 @@ impl Gyro {
             let whole = hs == hn;
             self.interval(&mut model, Some(&held), tau0, hs, whole, y, saved)?;
             if completes {
-                b.next()?;
+                b.next();
             } else {
                 b.pos += hs;
             }
@@ -761,7 +762,8 @@ impl Gyro {
         let sf = self.cal.scale_factor;
         let (id_i, id_q) = (y[idx::DRIVE], y[idx::DRIVE + 1]);
         let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
-        let amp = id_i.hypot(id_q);
+        // No overflow or underflow at the scale of a current (hypot's guard is not needed).
+        let amp = (id_i * id_i + id_q * id_q).sqrt();
         let theta = Loop::theta(y);
         let mut out = Outputs {
             rate_estimate: is_i / sf,
@@ -797,14 +799,14 @@ impl Gyro {
         match self.config.fidelity {
             Fidelity::Envelope => {
                 let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force);
-                let (s, c) = self.phase_anchor.sin_cos();
+                let (s, c) = nco_sin_cos(self.phase_anchor);
                 let rot = C::new(c, s);
                 out.i_drive = (dot_c(mech.cd, vel) * rot).re;
                 out.i_sense = ((dot_c(mech.cs, vel) + noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
-                let (sp, cp) = self.phase_anchor.sin_cos();
+                let (sp, cp) = nco_sin_cos(self.phase_anchor);
                 let n = noise.current;
                 out.i_drive = mech.cd[0] * v[0] + mech.cd[1] * v[1];
                 out.i_sense = mech.cs[0] * v[0] + mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
