@@ -137,25 +137,31 @@ pub fn run(a: &Args) -> CmdResult {
     )?;
     let steps = (a.duration / a.step).round().max(1.0) as usize;
     let start = std::time::Instant::now();
-    let write_row = |g: &Gyro, w: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
-        let o = g.outputs();
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            g.time(),
-            g.inputs().rate,
-            o.rate_estimate,
-            o.quadrature_estimate,
-            o.i_drive,
-            o.i_sense,
-            o.i_drive_amplitude,
-            o.i_sense_inphase,
-            o.i_sense_quadrature,
-            o.drive_frequency,
-            o.frequency_split,
-            u8::from(o.pll_locked)
-        )
-    };
+    // Each number as its shortest round-trip decimal (zmij: scientific notation for small
+    // magnitudes, ~10x faster than `Display`, which spells out every leading zero): at a
+    // 1 ms step an hour is 3.6 million rows.
+    let mut num = zmij::Buffer::new();
+    let mut write_row =
+        |g: &Gyro, w: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
+            let o = g.outputs();
+            for v in [
+                g.time(),
+                g.inputs().rate,
+                o.rate_estimate,
+                o.quadrature_estimate,
+                o.i_drive,
+                o.i_sense,
+                o.i_drive_amplitude,
+                o.i_sense_inphase,
+                o.i_sense_quadrature,
+                o.drive_frequency,
+                o.frequency_split,
+            ] {
+                w.write_all(num.format(v).as_bytes())?;
+                w.write_all(b",")?;
+            }
+            w.write_all(if o.pll_locked { b"1\n" } else { b"0\n" })
+        };
     write_row(&g, &mut w)?;
     for k in 0..steps {
         let t0 = k as f64 * a.step;
