@@ -3,6 +3,8 @@
 
 #![allow(clippy::unwrap_used)] // tests fail loudly by design
 
+mod support;
+
 use gyro::crosscheck::{Alignment, RateProfile, Scenario, SCENARIOS};
 use gyro::{Fidelity, Gyro, GyroConfig, Inputs, Outputs};
 
@@ -17,14 +19,7 @@ fn rel_diff(a: &[Outputs], b: &[Outputs]) -> f64 {
         .iter()
         .map(|o| o.i_drive_amplitude)
         .fold(f64::MIN_POSITIVE, f64::max);
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| {
-            ((x.i_sense_inphase - y.i_sense_inphase).abs() / fs)
-                .max((x.i_sense_quadrature - y.i_sense_quadrature).abs() / fs)
-                .max((x.i_drive_amplitude - y.i_drive_amplitude).abs() / fd)
-        })
-        .fold(0.0, f64::max)
+    support::max_rel_diff(a, b, fs, fd)
 }
 
 /// Each crosscheck scenario, exponential (rtol 1e-8; with and without the held-coefficient

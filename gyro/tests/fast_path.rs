@@ -6,6 +6,8 @@
 
 #![allow(clippy::unwrap_used)] // tests fail loudly by design
 
+mod support;
+
 use gyro::closed_loop::FastStats;
 use gyro::crosscheck::{Alignment, RateProfile, Scenario};
 use gyro::{Fidelity, Gyro, GyroConfig, Input, Inputs, NoiseConfig, Outputs};
@@ -14,16 +16,8 @@ use gyro::{Fidelity, Gyro, GyroConfig, Input, Inputs, NoiseConfig, Outputs};
 /// against the scale factor (the current of 1 rad/s, the scale of the sense tolerances), the
 /// drive amplitude against its calibrated value.
 fn rel_diff(g: &Gyro, a: &[Outputs], b: &[Outputs]) -> f64 {
-    let fs = g.calibration().scale_factor.abs();
-    let fd = g.calibration().drive_amplitude;
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| {
-            ((x.i_sense_inphase - y.i_sense_inphase).abs() / fs)
-                .max((x.i_sense_quadrature - y.i_sense_quadrature).abs() / fs)
-                .max((x.i_drive_amplitude - y.i_drive_amplitude).abs() / fd)
-        })
-        .fold(0.0, f64::max)
+    let c = g.calibration();
+    support::max_rel_diff(a, b, c.scale_factor.abs(), c.drive_amplitude)
 }
 
 fn all_noise(seed: u64) -> GyroConfig {
