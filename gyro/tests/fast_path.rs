@@ -94,6 +94,7 @@ fn the_sine_scenario_is_fast_and_matches_the_adaptive_reference() {
             fast_steps: 300,
             fallbacks: 0,
             builds: 7,
+            waits: 0,
         }
     );
     assert_eq!(probe.propagator_stats().exponential_steps, 0);
@@ -122,6 +123,7 @@ fn with_all_noise_the_fast_path_matches_the_adaptive_reference() {
             fast_steps: 1000,
             fallbacks: 0,
             builds: 1,
+            waits: 0,
         }
     );
 }
@@ -223,14 +225,17 @@ fn acquisition_falls_back() {
             fast_steps: 0,
             fallbacks: 5,
             builds: 1,
+            waits: 0,
         }
     );
     assert_eq!(g.propagator_stats().fallbacks, 5);
 }
 
-/// A 100 deg/s rate step on a locked gyro: the operator of the new rate is built and the
-/// bound declines while the sense transient and the drive's Coriolis response are far from
-/// its reference; once they have settled the fast path takes over again, and the whole run
+/// A 100 deg/s rate step on a locked gyro: the operator of the new rate is built (the
+/// exponential path has none yet) and the bound declines while the sense transient and the
+/// drive's Coriolis response are far from its reference; the exponential path, now with an
+/// operator, takes the next 30 steps (the new key's run reaches the dwell of 32 eligible
+/// intervals at the 32nd step), then the fast path takes over again, and the whole run
 /// matches the adaptive reference.
 #[test]
 fn a_large_rate_step_falls_back_until_the_loop_settles() {
@@ -248,9 +253,10 @@ fn a_large_rate_step_falls_back_until_the_loop_settles() {
     b.extend(run(&mut r, 1e-3, 60));
     let st = g.fast_stats();
     assert_eq!(st.builds, 2);
-    assert!(st.fallbacks >= 3, "{st:?}");
+    assert!(st.fallbacks >= 1, "{st:?}");
+    assert_eq!(st.waits, 30, "{st:?}");
     assert!(st.fast_steps > before.fast_steps + 10, "{st:?}");
-    assert_eq!(st.fast_steps + st.fallbacks, 65);
+    assert_eq!(st.fast_steps + st.fallbacks + st.waits, 65);
     let d = rel_diff(&g, &b, &a);
     assert!(d < 1e-8, "{d:e}");
 }
@@ -289,13 +295,16 @@ fn a_temperature_ramp_is_not_fast() {
     g.set_input_derivative(Input::Temperature, 1.0).unwrap();
     run(&mut g, 1e-3, 3);
     assert_eq!(g.fast_stats(), held);
-    // Held again at the new temperature: a new operator; the bound declines while the PLL
-    // follows the moved resonance (its time constant 1/(2π · 50 Hz)), then it is fast again.
+    // Held again at the new temperature: a new operator (the exponential path has none for
+    // the step); the bound declines while the PLL follows the moved resonance (its time
+    // constant 1/(2π · 50 Hz)), the exponential path (now with an operator) takes the steps
+    // until the key has had 32 eligible intervals, then it is fast again.
     g.set_input_derivative(Input::Temperature, 0.0).unwrap();
-    run(&mut g, 1e-3, 30);
+    run(&mut g, 1e-3, 60);
     let st = g.fast_stats();
     assert_eq!(st.builds, held.builds + 1);
-    assert!(st.fallbacks >= 3, "{st:?}");
+    assert!(st.fallbacks >= 1, "{st:?}");
+    assert_eq!(st.waits, 32 - 1 - (st.fallbacks - held.fallbacks), "{st:?}");
     assert!(st.fast_steps > held.fast_steps + 10, "{st:?}");
 }
 
@@ -334,4 +343,45 @@ fn switched_off_it_is_the_exponential_path() {
     run(&mut g, 1e-3, 4);
     assert_eq!(g.fast_stats(), FastStats::default());
     assert_eq!(g.propagator_stats().exponential_steps, 4);
+}
+
+/// The run of eligible intervals a key has had (which decides when the fast path takes over
+/// from an exponential path holding an operator) is part of the saved state and does not
+/// depend on the step pattern over the noise grid: after a rate step with all noise on, a
+/// copy saved in the middle of the wait and the original stepped as 0.1 ms and as 1 ms steps
+/// agree bit for bit, and take the same intervals on each path.
+#[test]
+fn the_wait_before_a_build_replays_and_ignores_the_step_pattern() {
+    let start = |steps: &[f64]| {
+        let mut g = Gyro::new(all_noise(6), Inputs::default()).unwrap();
+        g.advance(1e-3).unwrap();
+        g.set_input(Input::Rate, 60f64.to_radians()).unwrap();
+        for &h in steps {
+            g.advance(h).unwrap();
+        }
+        g
+    };
+    // 1.5 ms after the rate step: within the wait (dwell 32 intervals).
+    let mut g = start(&[1e-3, 5e-4]);
+    let mid = g.fast_stats();
+    assert!(mid.waits > 0 && mid.builds == 2, "{mid:?}");
+    let mut copy = Gyro::deserialize(&g.serialize()).unwrap();
+    let mut fine = start(&[1e-4; 15]);
+    for k in 0..20 {
+        g.advance(1e-3).unwrap();
+        copy.advance(1e-3).unwrap();
+        for _ in 0..10 {
+            fine.advance(1e-4).unwrap();
+        }
+        let b = state_bits(&g.outputs());
+        assert_eq!(b, state_bits(&copy.outputs()), "copy, step {k}");
+        assert_eq!(b, state_bits(&fine.outputs()), "0.1 ms steps, step {k}");
+    }
+    let (a, f) = (g.fast_stats(), fine.fast_stats());
+    assert_eq!(
+        (a.fast_steps, a.waits, a.fallbacks),
+        (f.fast_steps, f.waits, f.fallbacks)
+    );
+    assert!(a.fast_steps > mid.fast_steps + 100, "{a:?}");
+    assert_eq!(g.serialize(), copy.serialize());
 }

@@ -119,8 +119,9 @@ fn bit_flips_are_detected() {
 #[test]
 fn wrong_version_and_invalid_values_are_rejected() {
     let bytes = running(Fidelity::Envelope).serialize();
-    // Version 2 (the filter states in the previous order) and a future version 4.
-    for version in [2u32, 4] {
+    // Version 2 (the filter states in the previous order), version 3 (without the fast
+    // path's run of eligible intervals) and a future version 5.
+    for version in [2u32, 3, 5] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         reseal(&mut other);

@@ -74,7 +74,11 @@
 //! (crosscheck's 100 Hz sine) would build an operator every few steps for a few fast steps
 //! each, costlier than the exponential steps they replace: such steps take the exponential
 //! path (a decision on the input derivative alone, so it does not depend on which operators
-//! happen to be cached).
+//! happen to be cached). Where the exponential path already holds an operator for the
+//! interval, a key is taken (and its operator built if need be) only after [`BUILD_DWELL`]
+//! consecutive eligible intervals have had it ([`Dwell`], part of the saved state): the
+//! 20-step scenarios of `crosscheck` after a rate step or a ramp, whose transients the
+//! exponential operator covers anyway, no longer pay a build they cannot repay.
 
 use super::io::Inputs;
 use super::model::{dot_c, Mech, NoiseTerms, StepModel, C, ENVELOPE_DIM};
@@ -124,6 +128,11 @@ pub(super) const RATE_BUCKET: f64 = 1.0 / 32.0;
 pub(super) const RATE_HOLD: f64 = 20e-3;
 /// Largest accepted remainder bound at either end of an interval, in tolerance units.
 pub(super) const ACCEPT: f64 = 0.5;
+/// Consecutive eligible intervals of one key before the fast path is taken for it while the
+/// exponential path holds an operator for the interval (module docs): a build (~15 µs) costs
+/// about as much as 30–50 exponential intervals saved, so building after 32 costs at most
+/// about twice what the better choice in hindsight costs (the rule of ski rental).
+pub(super) const BUILD_DWELL: u32 = 32;
 
 /// Work counters of the fast path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -135,6 +144,18 @@ pub struct FastStats {
     pub fallbacks: u64,
     /// Operators built.
     pub builds: u64,
+    /// Eligible intervals left to the exponential path because their key's run was shorter
+    /// than [`BUILD_DWELL`] while the exponential path held an operator for them.
+    pub waits: u64,
+}
+
+/// The key of the latest run of consecutive eligible intervals and their number: a part of
+/// the gyro's state (saved with it, rolled back with a failed step), on which alone, with the
+/// exponential path's operator, the choice to take the fast path depends.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct Dwell {
+    pub(super) key: Option<Key>,
+    pub(super) count: u32,
 }
 
 /// What an operator is for.
@@ -145,6 +166,21 @@ pub(super) struct Key {
     pub(super) drive_voltage: f64,
     pub(super) rate_ref: f64,
     pub(super) h: f64,
+}
+
+impl Key {
+    /// The fields written for a [`Dwell`] without a key.
+    pub(super) const NONE: Key = Key {
+        temperature: 0.0,
+        setting: Setting {
+            alpha_in: 0.0,
+            alpha_out: 0.0,
+            tuning_gain: 0.0,
+        },
+        drive_voltage: 0.0,
+        rate_ref: 0.0,
+        h: 0.0,
+    };
 }
 
 /// The step's second-order corrections and the bound's constants (module docs). For each
@@ -208,6 +244,8 @@ pub(super) struct FastPath {
     /// the state (but for `ψ`, which it does not depend on) and the slot, so results never
     /// depend on whether it is used.
     memo: Option<Memo>,
+    /// The run of eligible intervals the current one belongs to.
+    pub(super) dwell: Dwell,
     pub(super) stats: FastStats,
 }
 
@@ -265,8 +303,41 @@ impl FastPath {
             next: 0,
             failed: None,
             memo: None,
+            dwell: Dwell::default(),
             stats: FastStats::default(),
         }
+    }
+
+    /// Count one eligible interval of `key` and say whether the fast path is to be taken for
+    /// it (its operator built if it is not cached): at once where the exponential path has no
+    /// operator for the interval either (`exponential_ready` false: one build either way, and
+    /// the fast step is the cheaper), else once [`BUILD_DWELL`] consecutive eligible intervals
+    /// have had this key (a rate step, a ramp or a fast sine in a short run never pays back a
+    /// build the exponential operator already covers). A function of the saved state alone,
+    /// not of which operators happen to be cached.
+    pub(super) fn admit(&mut self, key: &Key, exponential_ready: bool) -> bool {
+        match &mut self.dwell {
+            Dwell {
+                key: Some(k),
+                count,
+            } if *k == *key => *count = count.saturating_add(1),
+            d => {
+                *d = Dwell {
+                    key: Some(*key),
+                    count: 1,
+                }
+            }
+        }
+        let admitted = !exponential_ready || self.dwell.count >= BUILD_DWELL;
+        if !admitted {
+            self.stats.waits += 1;
+        }
+        admitted
+    }
+
+    /// An interval the fast path does not apply to ends the run of eligible intervals.
+    pub(super) fn end_dwell(&mut self) {
+        self.dwell = Dwell::default();
     }
 
     /// Whether a rate derivative (rad/s²) lets the rate stay within one [`RATE_BUCKET`] for at

@@ -24,6 +24,12 @@ use std::f64::consts::TAU;
 /// Longest exponential substep of the envelope fidelity (s).
 const ENVELOPE_SUBSTEP_MAX: f64 = 1e-3;
 
+/// The exponential substeps of a segment of length `hs`: their number and length.
+fn exponential_substeps(hs: f64) -> (usize, f64) {
+    let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
+    (n as usize, hs / n)
+}
+
 /// Values fixed at initialization.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Calibrated {
@@ -467,7 +473,7 @@ impl Gyro {
         }
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
-        let fast0 = self.fast.stats;
+        let (fast0, dwell0) = (self.fast.stats, self.fast.dwell);
         let mut saved: Option<Operator<ENVELOPE_DIM>> = None;
         let mut slot = self.noise.take();
         if let Some(s) = &mut slot {
@@ -482,6 +488,7 @@ impl Gyro {
             p.cooldown = cooldown0;
             p.stats = stats0;
             self.fast.stats = fast0;
+            self.fast.dwell = dwell0;
             self.fast.forget_state();
             if let Some(c) = saved {
                 p.operator = c;
@@ -583,6 +590,8 @@ impl Gyro {
                 y[..ENVELOPE_DIM].copy_from_slice(&ye);
                 return Ok(());
             }
+        } else {
+            self.fast.end_dwell();
         }
         // The state now moves otherwise than by the fast path.
         self.fast.forget_state();
@@ -619,9 +628,8 @@ impl Gyro {
                         .integrate(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-                    let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
-                    let hss = hs / n;
-                    for k in 0..n as usize {
+                    let (n, hss) = exponential_substeps(hs);
+                    for k in 0..n {
                         self.envelope_substep(&sys, tau0 + k as f64 * hss, hss, &mut ye, saved)?;
                     }
                     y[..ENVELOPE_DIM].copy_from_slice(&ye);
@@ -688,6 +696,10 @@ impl Gyro {
             let terms = NoiseTerms::new(&cache.force_l, h, self.cal.scale_factor);
             IntervalNoise::new(&terms, h.phase_sin_cos)
         });
+        let exponential_ready = self.propagator.operator.h == exponential_substeps(hs).1;
+        if !self.fast.admit(&key, exponential_ready) {
+            return Ok(false);
+        }
         if !self.fast.has(&key) {
             let m = self.model_in(model)?;
             let cx = Context {

@@ -1,7 +1,7 @@
 //! Saving and restoring a [`Gyro`] ([`Gyro::serialize`], [`Gyro::deserialize`]): every field a
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
-use super::fast::FastPath;
+use super::fast::{Dwell, FastPath, Key};
 use super::gyro::{Calibrated, Gyro, NoiseSlot};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
@@ -18,7 +18,7 @@ impl Gyro {
     /// The whole state as bytes (for `fmi2SerializeFMUstate`): configuration, calibration,
     /// inputs and their derivatives, time, NCO phase anchor, state vector, the adaptive
     /// integrator's step-size memory and tolerances, and the exponential propagator's
-    /// operator, `φ`s and counters — everything a continuation depends on, so continuing a
+    /// operator, `φ`s and counters, the fast path's run of eligible intervals — everything a continuation depends on, so continuing a
     /// [`deserialize`](Self::deserialize)d copy is bit-identical. Format: see
     /// `gyro/src/serial.rs` (magic, version, length, little-endian fields, FNV-1a checksum).
     /// Work counters of the adaptive integrator are not saved (they restart at zero).
@@ -97,6 +97,19 @@ impl Gyro {
                 w.f64s(col);
             }
         }
+        let dw = &self.fast.dwell;
+        w.u8(u8::from(dw.key.is_some()));
+        let k = dw.key.unwrap_or(Key::NONE);
+        w.f64s(&[
+            k.temperature,
+            k.setting.alpha_in,
+            k.setting.alpha_out,
+            k.setting.tuning_gain,
+            k.drive_voltage,
+            k.rate_ref,
+            k.h,
+        ]);
+        w.u32(dw.count);
         if let Some(b) = self.bank() {
             let mut words = Vec::with_capacity(b.state_len());
             b.save(&mut words);
@@ -243,6 +256,23 @@ impl Gyro {
             }
         }
         propagator.operator = operator;
+        let has_dwell = r.bool("dwell")?;
+        let key = Key {
+            temperature: f(&mut r, "dwell temperature")?,
+            setting: Setting {
+                alpha_in: f(&mut r, "dwell alpha_in")?,
+                alpha_out: f(&mut r, "dwell alpha_out")?,
+                tuning_gain: f(&mut r, "dwell tuning_gain")?,
+            },
+            drive_voltage: f(&mut r, "dwell drive_voltage")?,
+            rate_ref: f(&mut r, "dwell rate")?,
+            h: f(&mut r, "dwell interval")?,
+        };
+        let mut fast = FastPath::new();
+        fast.dwell = Dwell {
+            key: has_dwell.then_some(key),
+            count: r.u32("dwell count")?,
+        };
         let bank = if noise.enabled {
             let mut bank = NoiseBank::new(noise)?;
             let at = r.offset();
@@ -283,7 +313,7 @@ impl Gyro {
             exponential,
             noise: bank,
             mech_cache: None,
-            fast: FastPath::new(),
+            fast,
             electronics,
         })
     }

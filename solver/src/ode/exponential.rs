@@ -101,11 +101,17 @@ fn identity<const N: usize>() -> Matrix<N> {
     m
 }
 
-/// `a b` (column storage: column `j` of the product is `a` times column `j` of `b`).
+/// `a b` (column storage: column `j` of the product is `a` times column `j` of `b`). The
+/// zeros of `b` are skipped: a block-triangular operator (states that only feed outputs)
+/// keeps its zero blocks through the `φ` recurrences, and a zero term adds nothing to a sum
+/// (for finite `a`; the `φ`s are checked finite).
 fn matmul<const N: usize>(a: &Matrix<N>, b: &Matrix<N>) -> Matrix<N> {
     let mut c = zero();
     for (cj, bj) in c.iter_mut().zip(b) {
         for (ak, &bkj) in a.iter().zip(bj) {
+            if bkj == 0.0 {
+                continue;
+            }
             for (ci, &aik) in cj.iter_mut().zip(ak) {
                 *ci += aik * bkj;
             }
