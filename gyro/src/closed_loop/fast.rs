@@ -461,6 +461,15 @@ impl FastPath {
 /// block-triangular matrix are block-triangular).
 const OUTPUT_ROWS: std::ops::Range<usize> = idx::SENSE..idx::PSI + 1;
 
+/// The states that feed nothing back: the sense pairs and `ψ`.
+const OUTPUT_ONLY: [usize; 5] = [
+    idx::SENSE,
+    idx::SENSE + 1,
+    idx::SENSE + 2,
+    idx::SENSE + 3,
+    idx::PSI,
+];
+
 /// Whether a column is zero outside [`OUTPUT_ROWS`].
 fn output_only(col: &[f64; N]) -> bool {
     (0..N)
@@ -737,7 +746,11 @@ impl Slot {
             *col = std::array::from_fn(|i| fp[i] - f0[i]);
         }
         ncol[7][idx::SENSE + 3] = ncol[6][idx::SENSE + 2];
-        let d = Discretization::new(&l, key.h, w)?;
+        // The sense pairs and ψ feed nothing back: the φs on the block-triangular form (the
+        // dense computation if a configuration ever coupled them back).
+        const LOOP: usize = N - OUTPUT_ONLY.len();
+        let d = Discretization::<N>::new_lower::<LOOP, 5>(&l, key.h, w, &OUTPUT_ONLY)
+            .or_else(|| Discretization::new(&l, key.h, w))?;
         let c = matvec(&d.p1, &f_r);
         let g0 = matvec(&d.p1, &f_rate);
         let g1 = matvec(&d.p2, &f_rate);

@@ -101,17 +101,11 @@ fn identity<const N: usize>() -> Matrix<N> {
     m
 }
 
-/// `a b` (column storage: column `j` of the product is `a` times column `j` of `b`). The
-/// zeros of `b` are skipped: a block-triangular operator (states that only feed outputs)
-/// keeps its zero blocks through the `φ` recurrences, and a zero term adds nothing to a sum
-/// (for finite `a`; the `φ`s are checked finite).
+/// `a b` (column storage: column `j` of the product is `a` times column `j` of `b`).
 fn matmul<const N: usize>(a: &Matrix<N>, b: &Matrix<N>) -> Matrix<N> {
     let mut c = zero();
     for (cj, bj) in c.iter_mut().zip(b) {
         for (ak, &bkj) in a.iter().zip(bj) {
-            if bkj == 0.0 {
-                continue;
-            }
             for (ci, &aik) in cj.iter_mut().zip(ak) {
                 *ci += aik * bkj;
             }
@@ -196,8 +190,99 @@ pub fn phi12<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
     Some((undo(&p1), undo(&p2)))
 }
 
-fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
-    let norm = norm_1(x);
+/// The algebra the `φ` recurrences need: a dense matrix, or a block-lower-triangular one
+/// ([`Lower`]) whose zero block is never formed.
+trait Square: Sized {
+    fn eye() -> Self;
+    fn mul(&self, b: &Self) -> Self;
+    /// `a x + b y`.
+    fn lin(a: f64, x: &Self, b: f64, y: &Self) -> Self;
+    fn norm_1(&self) -> f64;
+    fn all_finite(&self) -> bool;
+}
+
+impl<const N: usize> Square for Matrix<N> {
+    fn eye() -> Self {
+        identity()
+    }
+    fn mul(&self, b: &Self) -> Self {
+        matmul(self, b)
+    }
+    fn lin(a: f64, x: &Self, b: f64, y: &Self) -> Self {
+        lin(a, x, b, y)
+    }
+    fn norm_1(&self) -> f64 {
+        norm_1(self)
+    }
+    fn all_finite(&self) -> bool {
+        self.iter().flatten().all(|v| v.is_finite())
+    }
+}
+
+/// A block-lower-triangular matrix `[[A, 0], [C, D]]` (`A` of the first `P` coordinates,
+/// `D` of the last `Q`; each block by columns): states that only feed the last `Q` (a
+/// filter that feeds nothing back). Products, powers and `φ`s keep the zero block, so the
+/// recurrences cost `P³ + Q³ + PQ(P + Q)` a product instead of `(P + Q)³`.
+#[derive(Debug, Clone, Copy)]
+struct Lower<const P: usize, const Q: usize> {
+    a: Matrix<P>,
+    /// Column `j < P`: rows `P..P + Q`.
+    c: [[f64; Q]; P],
+    d: Matrix<Q>,
+}
+
+impl<const P: usize, const Q: usize> Square for Lower<P, Q> {
+    fn eye() -> Self {
+        Lower {
+            a: identity(),
+            c: [[0.0; Q]; P],
+            d: identity(),
+        }
+    }
+    fn mul(&self, b: &Self) -> Self {
+        // [[A₁, 0], [C₁, D₁]] [[A₂, 0], [C₂, D₂]] = [[A₁A₂, 0], [C₁A₂ + D₁C₂, D₁D₂]].
+        let mut c = [[0.0; Q]; P];
+        for (cj, (a2j, c2j)) in c.iter_mut().zip(b.a.iter().zip(&b.c)) {
+            for (c1k, &x) in self.c.iter().zip(a2j) {
+                for (ci, &v) in cj.iter_mut().zip(c1k) {
+                    *ci += v * x;
+                }
+            }
+            for (d1k, &x) in self.d.iter().zip(c2j) {
+                for (ci, &v) in cj.iter_mut().zip(d1k) {
+                    *ci += v * x;
+                }
+            }
+        }
+        Lower {
+            a: matmul(&self.a, &b.a),
+            c,
+            d: matmul(&self.d, &b.d),
+        }
+    }
+    fn lin(a: f64, x: &Self, b: f64, y: &Self) -> Self {
+        Lower {
+            a: lin(a, &x.a, b, &y.a),
+            c: std::array::from_fn(|j| std::array::from_fn(|i| a * x.c[j][i] + b * y.c[j][i])),
+            d: lin(a, &x.d, b, &y.d),
+        }
+    }
+    fn norm_1(&self) -> f64 {
+        let sum = |c: &[f64]| c.iter().map(|v| v.abs()).sum::<f64>();
+        let left = self.a.iter().zip(&self.c).map(|(a, c)| sum(a) + sum(c));
+        left.chain(self.d.iter().map(|d| sum(d)))
+            .fold(0.0, f64::max)
+    }
+    fn all_finite(&self) -> bool {
+        let a = self.a.iter().flatten();
+        a.chain(self.c.iter().flatten())
+            .chain(self.d.iter().flatten())
+            .all(|v| v.is_finite())
+    }
+}
+
+fn phi12_balanced<M: Square>(x: &M) -> Option<(M, M)> {
+    let norm = x.norm_1();
     if !norm.is_finite() {
         return None;
     }
@@ -206,8 +291,8 @@ fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>
     } else {
         0
     };
-    let xs = lin(0.5f64.powi(s), x, 0.0, x);
-    let eye = identity();
+    let xs = M::lin(0.5f64.powi(s), x, 0.0, x);
+    let eye = M::eye();
     // 1/(k+2)! for k = 0..=TAYLOR_DEGREE.
     let mut inv_fact = [0.0; TAYLOR_DEGREE + 1];
     let mut f = 2.0;
@@ -215,24 +300,87 @@ fn phi12_balanced<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>
         *c = 1.0 / f;
         f *= (k + 3) as f64;
     }
-    let mut p2 = lin(inv_fact[TAYLOR_DEGREE], &eye, 0.0, &eye);
+    let mut p2 = M::lin(inv_fact[TAYLOR_DEGREE], &eye, 0.0, &eye);
     for &c in inv_fact[..TAYLOR_DEGREE].iter().rev() {
-        p2 = lin(1.0, &matmul(&xs, &p2), c, &eye);
+        p2 = M::lin(1.0, &xs.mul(&p2), c, &eye);
     }
-    let mut p1 = lin(1.0, &eye, 1.0, &matmul(&xs, &p2));
-    let mut p0 = lin(1.0, &eye, 1.0, &matmul(&xs, &p1));
+    let mut p1 = M::lin(1.0, &eye, 1.0, &xs.mul(&p2));
+    let mut p0 = M::lin(1.0, &eye, 1.0, &xs.mul(&p1));
     for level in 0..s {
-        let q = lin(1.0, &p0, 1.0, &eye);
-        let n2 = lin(0.25, &matmul(&q, &p2), 0.25, &p1);
-        let n1 = lin(0.5, &matmul(&q, &p1), 0.0, &p1);
+        let q = M::lin(1.0, &p0, 1.0, &eye);
+        let n2 = M::lin(0.25, &q.mul(&p2), 0.25, &p1);
+        let n1 = M::lin(0.5, &q.mul(&p1), 0.0, &p1);
         if level + 1 < s {
-            p0 = matmul(&p0, &p0);
+            p0 = p0.mul(&p0);
         }
         p1 = n1;
         p2 = n2;
     }
-    let ok = p1.iter().chain(&p2).flatten().all(|v| v.is_finite());
+    let ok = p1.all_finite() && p2.all_finite();
     ok.then_some((p1, p2))
+}
+
+/// [`phi12`] of a matrix whose coordinates `out` (`Q` distinct indices, `P + Q = N`) feed no
+/// other coordinate (`x[j][i] = 0` for `j` in `out`, `i` not): the same balancing, Taylor
+/// polynomial and doublings on the block-lower-triangular form (loop coordinates in
+/// ascending order, then `out`), whose zero block is never formed (about half the work for
+/// 9 + 5). The same method as [`phi12`]; the sums run in another order, so the results agree
+/// to rounding. `None` where [`phi12`] is, or if `x` does not have that structure.
+pub fn phi12_lower<const N: usize, const P: usize, const Q: usize>(
+    x: &Matrix<N>,
+    out: &[usize; Q],
+) -> Option<(Matrix<N>, Matrix<N>)> {
+    if P + Q != N || out.iter().any(|&k| k >= N) {
+        return None;
+    }
+    let mut is_out = [false; N];
+    for &k in out {
+        is_out[k] = true;
+    }
+    let mut perm = [0usize; N];
+    let mut p = 0;
+    for (k, _) in is_out.iter().enumerate().filter(|(_, o)| !**o) {
+        perm[p] = k;
+        p += 1;
+    }
+    if p != P {
+        return None; // repeated indices in `out`
+    }
+    perm[P..].copy_from_slice(out);
+    let feeds_back = out
+        .iter()
+        .any(|&j| (0..N).any(|i| !is_out[i] && x[j][i] != 0.0));
+    if feeds_back {
+        return None;
+    }
+    let mut xb = *x;
+    let d = balance(&mut xb);
+    let at = |m: &Matrix<N>, j: usize, i: usize| m[perm[j]][perm[i]];
+    let blocks = Lower::<P, Q> {
+        a: std::array::from_fn(|j| std::array::from_fn(|i| at(&xb, j, i))),
+        c: std::array::from_fn(|j| std::array::from_fn(|i| at(&xb, j, P + i))),
+        d: std::array::from_fn(|j| std::array::from_fn(|i| at(&xb, P + j, P + i))),
+    };
+    let (f1, f2) = phi12_balanced(&blocks)?;
+    // Back to the original order, undoing the balancing: entry (i, j) times d_i / d_j.
+    let full = |f: &Lower<P, Q>| -> Matrix<N> {
+        let mut m: Matrix<N> = zero();
+        for j in 0..P {
+            for i in 0..P {
+                m[perm[j]][perm[i]] = f.a[j][i];
+            }
+            for i in 0..Q {
+                m[perm[j]][perm[P + i]] = f.c[j][i];
+            }
+        }
+        for j in 0..Q {
+            for i in 0..Q {
+                m[perm[P + j]][perm[P + i]] = f.d[j][i];
+            }
+        }
+        std::array::from_fn(|j| std::array::from_fn(|i| m[j][i] * d[i] / d[j]))
+    };
+    Some((full(&f1), full(&f2)))
 }
 
 /// `X = h S⁻¹ L S` with `S = diag(scale)` and its `(φ₁(X), φ₂(X))` ([`phi12`]): the `φ`s of
@@ -243,10 +391,14 @@ fn scaled_phi12<const N: usize>(
     h: f64,
     scale: &[f64; N],
 ) -> Option<(Matrix<N>, Matrix<N>, Matrix<N>)> {
-    let x: Matrix<N> =
-        std::array::from_fn(|j| std::array::from_fn(|i| h * l[j][i] * scale[j] / scale[i]));
+    let x = scaled(l, h, scale);
     let (f1, f2) = phi12(&x)?;
     Some((x, f1, f2))
+}
+
+/// `X = h S⁻¹ L S`, `S = diag(scale)`.
+fn scaled<const N: usize>(l: &Matrix<N>, h: f64, scale: &[f64; N]) -> Matrix<N> {
+    std::array::from_fn(|j| std::array::from_fn(|i| h * l[j][i] * scale[j] / scale[i]))
 }
 
 /// `h S F S⁻¹`: a scaled `φ` back in the original coordinates, times `h`.
@@ -282,18 +434,37 @@ impl<const N: usize> Discretization<N> {
     /// when the `φ`s are not finite.
     pub fn new(l: &Matrix<N>, h: f64, scale: &[f64; N]) -> Option<Self> {
         let (x, f1, f2) = scaled_phi12(l, h, scale)?;
-        let mut e = matmul(&x, &f1);
+        Some(Self::from_phis(&x, &f1, &f2, h, scale))
+    }
+
+    /// [`new`](Self::new) for an `L` whose coordinates `out` feed no other coordinate, by
+    /// [`phi12_lower`] (about half the work for 9 + 5); `None` also if `L` does not have that
+    /// structure.
+    pub fn new_lower<const P: usize, const Q: usize>(
+        l: &Matrix<N>,
+        h: f64,
+        scale: &[f64; N],
+        out: &[usize; Q],
+    ) -> Option<Self> {
+        let x = scaled(l, h, scale);
+        let (f1, f2) = phi12_lower::<N, P, Q>(&x, out)?;
+        Some(Self::from_phis(&x, &f1, &f2, h, scale))
+    }
+
+    /// `Φ = I + X φ₁(X)`, `P₁`, `P₂` from the scaled `φ`s.
+    fn from_phis(x: &Matrix<N>, f1: &Matrix<N>, f2: &Matrix<N>, h: f64, scale: &[f64; N]) -> Self {
+        let mut e = matmul(x, f1);
         for (i, col) in e.iter_mut().enumerate() {
             col[i] += 1.0;
         }
         // Φ = S e^X S⁻¹ (no factor h).
         let phi = std::array::from_fn(|j| std::array::from_fn(|i| e[j][i] * scale[i] / scale[j]));
-        Some(Discretization {
+        Discretization {
             h,
             phi,
-            p1: unscale_times_h(&f1, h, scale),
-            p2: unscale_times_h(&f2, h, scale),
-        })
+            p1: unscale_times_h(f1, h, scale),
+            p2: unscale_times_h(f2, h, scale),
+        }
     }
 }
 
@@ -551,6 +722,55 @@ impl<const N: usize> ExponentialEuler<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The block-triangular `φ`s against the dense ones on a 9 + 5 matrix whose last five
+    /// coordinates (scattered among the others, as the gyro's sense pairs and ψ are) feed
+    /// nothing back, at norms from no doubling to ~12: the same method with the sums in
+    /// another order, so they agree to the rounding of the doublings (2ˢ N ε relative to the
+    /// largest entry); a matrix that feeds back is refused.
+    #[test]
+    fn block_triangular_phis_are_the_dense_ones() {
+        const N: usize = 14;
+        let out = [4, 5, 6, 7, 9];
+        let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut unit = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for scale in [0.01, 1.0, 30.0, 1000.0] {
+            let mut x = zero::<N>();
+            for (j, col) in x.iter_mut().enumerate() {
+                for (i, v) in col.iter_mut().enumerate() {
+                    let feeds_back = out.contains(&j) && !out.contains(&i);
+                    if !feeds_back && unit() > -0.2 {
+                        *v = scale * unit() / N as f64;
+                    }
+                }
+                col[j] -= scale * 0.3;
+            }
+            let (d1, d2) = phi12(&x).expect("dense");
+            let (b1, b2) = phi12_lower::<N, 9, 5>(&x, &out).expect("block");
+            let s = norm_1(&x).max(1.0).log2().ceil() + 1.0;
+            for (d, b) in [(d1, b1), (d2, b2)] {
+                let big = d.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                let tol = 2f64.powf(s) * N as f64 * f64::EPSILON * big;
+                for (dc, bc) in d.iter().zip(&b) {
+                    for (u, v) in dc.iter().zip(bc) {
+                        assert!((u - v).abs() <= tol, "scale {scale}: {u:e} vs {v:e}");
+                    }
+                }
+                // The zero block stays exactly zero.
+                for &j in &out {
+                    assert!((0..N).filter(|i| !out.contains(i)).all(|i| b[j][i] == 0.0));
+                }
+            }
+            let mut coupled = x;
+            coupled[4][0] = 1.0;
+            assert!(phi12_lower::<N, 9, 5>(&coupled, &out).is_none());
+        }
+    }
 
     /// φ₁, φ₂ of a diagonal matrix against the scalar formulas, over the range of norms that
     /// exercises 0 to ~10 doublings; relative error a few ulp times the doubling count.
