@@ -81,16 +81,19 @@
 //! # Files
 //! - `io.rs`: the configuration, inputs and outputs ([`GyroConfig`], [`Inputs`], [`Outputs`]).
 //! - `model.rs`: the step model and the two right-hand sides.
+//! - `linearize.rs`: the envelope's right-hand side with `θ`, `ω` and the rate given, and the
+//!   fast path's linearization of it (steady state, Jacobian, derivatives).
 //! - `fast.rs`: the envelope fidelity's held-coefficient fast path and its operators.
 //! - `gyro.rs`: the [`Gyro`] itself — initialization, `advance`, segments, outputs.
 //! - `serialize.rs`: saving and restoring a [`Gyro`].
 //!
-//! In dependency order: `io` ← `model` ← `fast` ← `gyro` ← `serialize`; this file only
+//! In dependency order: `io` ← `model` ← `linearize` ← `fast` ← `gyro` ← `serialize`; this file only
 //! re-exports.
 
 mod fast;
 mod gyro;
 mod io;
+mod linearize;
 mod model;
 mod serialize;
 
