@@ -119,8 +119,9 @@ fn bit_flips_are_detected() {
 #[test]
 fn wrong_version_and_invalid_values_are_rejected() {
     let bytes = running(Fidelity::Envelope).serialize();
-    // Version 3 (without the tuning-gain resolution and limit) and a future version 5.
-    for version in [3u32, 5] {
+    // Version 3 (without the tuning-gain resolution and limit), version 4 (without the fast
+    // path's run of eligible intervals) and a future version 6.
+    for version in [3u32, 4, 6] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         reseal(&mut other);
