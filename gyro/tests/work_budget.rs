@@ -25,6 +25,8 @@ struct Case {
     config: GyroConfig,
     temperature_rate: f64,
     h: f64,
+    /// Whether the fast path is on (it takes a step without noise in one interval).
+    fast: bool,
 }
 
 fn noisy(sample_rate_hz: f64) -> GyroConfig {
@@ -50,9 +52,20 @@ fn cases() -> Vec<Case> {
         config,
         temperature_rate,
         h,
+        fast: true,
+    };
+    let slow = |what, config, h| Case {
+        fast: false,
+        ..case(what, config, 0.0, h)
     };
     vec![
-        case("envelope, one long step", GyroConfig::default(), 0.0, 100.0),
+        slow(
+            "envelope, one long step, no fast path",
+            GyroConfig::default(),
+            100.0,
+        ),
+        slow("envelope, noise at 1 kHz, no fast path", noisy(1e3), 100.0),
+        case("envelope, noise on a 10 kHz grid", noisy(1e4), 0.0, 100.0),
         case("envelope, noise on a 1 kHz grid", noisy(1e3), 0.0, 100.0),
         case("envelope, noise at 1 kHz, f0 = 1e8", high_f0, 0.0, 100.0),
         case("envelope, noise on a 1 MHz grid", noisy(1e6), 0.0, 1.0),
@@ -75,6 +88,7 @@ fn gyro(c: &Case) -> Gyro {
     let mut g = Gyro::new(c.config.clone(), inputs).unwrap();
     g.set_input_derivative(Input::Temperature, c.temperature_rate)
         .unwrap();
+    g.set_fast_propagation(c.fast);
     g
 }
 
@@ -86,7 +100,9 @@ fn a_step_beyond_the_budget_stops_having_spent_it_the_same_way_every_time() {
         let mut g = gyro(&c);
         let before = g.outputs();
         let start = Instant::now();
-        let err = g.advance_within(c.h, budget).unwrap_err();
+        let Err(err) = g.advance_within(c.h, budget) else {
+            panic!("{}: the step completed, {} units", c.what, g.work_spent());
+        };
         let elapsed = start.elapsed();
         let spent = g.work_spent();
         eprintln!("{}: {spent} units of {units} ({elapsed:?}): {err}", c.what);
@@ -117,11 +133,10 @@ fn a_step_beyond_the_budget_stops_having_spent_it_the_same_way_every_time() {
         // Rolled back: the state, time and outputs of the step's start.
         assert_eq!(g.time(), 0.0, "{}", c.what);
         assert_eq!(g.outputs(), before, "{}", c.what);
-        // Deterministic: the same step again stops at the same point, the same units spent.
-        let again = g.advance_within(c.h, budget).unwrap_err();
-        assert_eq!(again.to_string(), err.to_string(), "{}", c.what);
-        assert_eq!(g.work_spent(), spent, "{}", c.what);
-        // And a fresh instance too.
+        // Deterministic: the same step from the same state (a fresh instance) stops at the
+        // same point, the same units spent. (Not the same instance again: the fast path's
+        // operators built in the failed step survive its roll-back, derived data that is
+        // not part of the state, so a retry builds less and gets further.)
         let mut fresh = gyro(&c);
         assert_eq!(
             fresh.advance_within(c.h, budget).unwrap_err().to_string(),

@@ -42,6 +42,13 @@ pub(super) const PRODUCT: u64 = 10;
 /// Units of an operator build besides its evaluations and products (balancing, scaling).
 pub(super) const BUILD: u64 = 20;
 
+/// Units of a fast-path operator build besides its matrix products (the linearization:
+/// steady state, Jacobian, derivatives).
+pub(super) const FAST_BUILD: u64 = 100;
+
+/// Units of one fast-path interval (the transition applied, the remainder bound).
+pub(super) const FAST_INTERVAL: u64 = 6;
+
 /// Units of a noise-grid segment.
 pub(super) const SEGMENT: u64 = 2;
 
