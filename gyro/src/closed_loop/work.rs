@@ -14,6 +14,8 @@
 //! | evaluation, inputs ramping (carrier 0.072 µs, envelope 0.08 µs) | | 2 |
 //! | exponential substep with its operator cached (2–3 evaluations, 4 matrix–vector products) | 0.24 µs | its evaluations + [`ATTEMPT`] |
 //! | operator build: 28 evaluations, φ₁ and φ₂ of a 14 × 14 matrix (14 + 3s products for `s` doublings: 6.9 µs at s = 0, 20.7 µs at s = 11, 1.3 ms at s = 1000) | | its evaluations + [`PRODUCT`] per product + [`BUILD`] |
+//! | fast-path operator build (linearization, block-triangular φs: ~18 µs) | | [`FAST_BUILD`] + [`PRODUCT`] per product |
+//! | fast-path interval | | [`FAST_INTERVAL`] |
 //! | noise-grid segment (the next noise sample and its terms) | 0.05 µs | [`SEGMENT`] |
 //! | one call of the adaptive integrator (set-up, initial step) | | its evaluations + [`CALL`] |
 
