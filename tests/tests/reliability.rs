@@ -126,8 +126,9 @@ enum Set {
 /// configurations whose internal work is the most expensive (a 1 kHz noise grid: operator
 /// builds; the same at f0 = 1e8: adaptive fallbacks; a 1 MHz grid: segments), and on the
 /// vehicle, also stiff; the time reached is what `fmi2LastSuccessfulTime` reports and the
-/// message names the budget. The 1000 s envelope steps get past the first check (their
-/// substeps' least cost fits the budget) and run out of it on the way.
+/// message names the budget. The 1000 s envelope steps with noise get past the first check
+/// (their substeps' least cost fits the budget) and run out of it on the way (without noise
+/// the fast path takes a step of any length in one interval).
 #[test]
 fn huge_steps_return_discard_within_the_work_budget() {
     use Set::{Bool, Int, Real};
@@ -145,7 +146,6 @@ fn huge_steps_return_discard_within_the_work_budget() {
     type Case = (&'static str, &'static Fmu, Vec<(&'static str, Set)>, f64);
     let cases: Vec<Case> = vec![
         ("envelope", g, vec![], 1e300),
-        ("envelope 1000 s", g, vec![], 1000.0),
         ("envelope noise", g, vec![noise], 1e300),
         ("envelope noise 1 kHz", g, vec![noise, grid(1e3)], 1000.0),
         (
