@@ -751,6 +751,7 @@ impl Gyro {
             }
             r => Ok(r?),
         }
+    }
 
     /// Whether the fast path applies to this step at all: the envelope fidelity, exponential
     /// propagation on (not the adaptive reference), the fast path on, nothing but the rate
