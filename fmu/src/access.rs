@@ -12,6 +12,7 @@
 
 use model_description::types::Causality;
 
+use crate::dispatch::RealSlot;
 use crate::error::{
     length_mismatch, model_error, non_finite, non_finite_value, not_settable, real_out_of_range,
     unknown_vr, FmiError,
@@ -20,7 +21,7 @@ use crate::instance::Instance;
 use crate::model::FmuModel;
 use crate::state::Function;
 use crate::status::ModelError;
-use crate::variable::{Access, Kind, RealVar, Setter, StrGetter, StrSetter, Variable};
+use crate::variable::{Access, Kind, Setter, StrGetter, StrSetter, Variable};
 
 /// Up to this many values per set call are handled without allocation.
 const SMALL_SET: usize = 16;
@@ -59,17 +60,33 @@ impl<M: FmuModel> Instance<M> {
 
     /// `fmi2GetReal`. A non-finite value is never returned with OK: it is
     /// [`FmiError::NonFiniteValue`] naming the variable.
-    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
         let f = Function::GetReal;
-        self.get_values(f, Access::Real, vrs, out, |k, m| match k {
-            Kind::Real(r) => Some((r.get)(m)),
-            _ => None,
-        })?;
+        self.guard(f)?;
+        check_len(f, vrs.len(), out.len())?;
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            let Some(r) = self.table.real(vr) else {
+                return Err(unknown_vr(f, Access::Real, vr));
+            };
+            *o = (r.get)(&self.model);
+        }
         match out.iter().position(|x| !x.is_finite()) {
             None => Ok(()),
             Some(k) => Err(self.non_finite_at(f, vrs[k], out[k])),
         }
+    }
+
+    /// [`get_real`](Self::get_real) of the one value `vr` when it succeeds: the state
+    /// allows the call, `vr` is a Real and its value is finite. `None` when any of that
+    /// fails, with nothing changed (a getter only reads): `get_real` then tells why. The
+    /// ABI's path for the usual call, inlined into it.
+    #[inline(always)]
+    pub(crate) fn get_real_one(&self, vr: u32) -> Option<f64> {
+        if !Function::GetReal.allowed().contains(self.clock.state) {
+            return None;
+        }
+        let x = (self.table.real(vr)?.get)(&self.model);
+        x.is_finite().then_some(x)
     }
 
     /// The error of the non-finite value `x` of the Real `vr` (out of line).
@@ -146,27 +163,17 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Everything the table can check about `x` for the Real variable `vr`: settable now,
-    /// finite, within `[min, max]`. The variable's Real part, or `None` for a variable that
-    /// is not a Real (none is: `vr` was looked up among the Reals).
-    #[inline(always)]
-    fn check_real(
-        &self,
-        f: Function,
-        vr: u32,
-        x: f64,
-    ) -> Result<Option<&'static RealVar<M>>, FmiError> {
-        let i = self.lookup(f, Access::Real, vr)?;
-        let v = self.check_settable(f, i)?;
-        let Kind::Real(r) = &v.kind else {
-            return Ok(None);
+    /// finite, within `[min, max]`; the variable's dispatch entry.
+    #[inline]
+    fn check_real(&self, f: Function, vr: u32, x: f64) -> Result<&RealSlot<M>, FmiError> {
+        let Some(r) = self.table.real(vr) else {
+            return Err(unknown_vr(f, Access::Real, vr));
         };
-        if !x.is_finite() {
-            return Err(non_finite(f, v.name, x));
+        let v = self.check_settable(f, r.index)?;
+        if !r.admits(x) {
+            return Err(refused_real(f, v, x));
         }
-        if r.min.is_some_and(|lo| x < lo) || r.max.is_some_and(|hi| x > hi) {
-            return Err(real_out_of_range(f, v.name, x, r.min, r.max));
-        }
-        Ok(Some(r))
+        Ok(r)
     }
 
     /// `fmi2SetReal`: all values or none (see the module docs).
@@ -175,23 +182,17 @@ impl<M: FmuModel> Instance<M> {
     /// into a table), the second applies them, keeping the value each setter replaces so
     /// that a failing setter can have the earlier ones restored. A single value (the usual
     /// call) has nothing earlier to restore and needs no buffer at all.
-    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         let f = Function::SetReal;
         self.guard(f)?;
         check_len(f, vrs.len(), values.len())?;
         if let ([vr], [x]) = (vrs, values) {
-            if let Some(r) = self.check_real(f, *vr, *x)? {
-                if let Some(set) = r.set {
-                    set(&mut self.model, *x).map_err(|error| model_error(f, error))?;
-                    if let Some(d) = r.set_derivative {
-                        d(&mut self.model, 0.0);
-                    }
-                }
-            }
-            return Ok(());
+            let r = self.check_real(f, *vr, *x)?;
+            return match (r.set, r.set_derivative) {
+                (Some(set), d) => apply_real(&mut self.model, set, d, *x),
+                (None, _) => Ok(()),
+            };
         }
-        let vars = self.table.variables();
         for (&vr, &x) in vrs.iter().zip(values) {
             self.check_real(f, vr, x)?;
         }
@@ -206,24 +207,16 @@ impl<M: FmuModel> Instance<M> {
         };
         for (k, (&vr, &x)) in vrs.iter().zip(values).enumerate() {
             // Found: the first pass checked every value reference.
-            let Some(i) = self.table.lookup(Access::Real, vr) else {
-                continue;
-            };
-            let Kind::Real(r) = &vars[i].kind else {
+            let Some(r) = self.table.real(vr) else {
                 continue;
             };
             let Some(set) = r.set else { continue };
             old[k] = (r.get)(&self.model);
             if let Err(error) = set(&mut self.model, x) {
                 for j in (0..k).rev() {
-                    let Some(i) = self.table.lookup(Access::Real, vrs[j]) else {
-                        continue;
-                    };
-                    if let Kind::Real(rj) = &vars[i].kind {
-                        if let Some(sj) = rj.set {
-                            // Restoring a value the setter accepted before cannot fail.
-                            let _ = sj(&mut self.model, old[j]);
-                        }
+                    if let Some(sj) = self.table.real(vrs[j]).and_then(|rj| rj.set) {
+                        // Restoring a value the setter accepted before cannot fail.
+                        let _ = sj(&mut self.model, old[j]);
                     }
                 }
                 return Err(model_error(f, error));
@@ -233,6 +226,21 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         Ok(())
+    }
+
+    /// [`set_real`](Self::set_real) of the one value `x` for `vr` when every check passes
+    /// (the state allows the call and the variable to be set, `x` is finite and within
+    /// its bounds): the setter's result. `None` when a check fails, with nothing changed:
+    /// `set_real` then tells why. The ABI's path for the usual call, inlined into it.
+    #[inline(always)]
+    pub(crate) fn set_real_one(&mut self, vr: u32, x: f64) -> Option<Result<(), FmiError>> {
+        let r = self.table.real(vr)?;
+        if !(r.set_in.contains(self.clock.state) && r.admits(x)) {
+            return None;
+        }
+        // `set_in` is empty for a variable without a setter.
+        let set = r.set?;
+        Some(apply_real(&mut self.model, set, r.set_derivative, x))
     }
 
     /// The shape of `fmi2SetInteger`/`Boolean`/`String`, all values or none (see the
@@ -440,6 +448,38 @@ impl<M> Assign<M> for &str {
     }
     fn restore(model: &mut M, set: Self::Set, old: &String) -> Result<(), ModelError> {
         set(model, old)
+    }
+}
+
+/// Set a Real to `x` (checked) with its setter `set`; a set input's derivative is cleared
+/// (its hook `set_derivative` called with `0.0`).
+#[inline(always)]
+fn apply_real<M>(
+    model: &mut M,
+    set: Setter<M, f64>,
+    set_derivative: Option<fn(&mut M, f64)>,
+    x: f64,
+) -> Result<(), FmiError> {
+    set(model, x).map_err(|error| model_error(Function::SetReal, error))?;
+    if let Some(d) = set_derivative {
+        d(model, 0.0);
+    }
+    Ok(())
+}
+
+/// The error of a Real value `x` that [`RealSlot::admits`] refuses for `v`: not finite,
+/// or outside `[min, max]` (out of line).
+#[cold]
+#[inline(never)]
+fn refused_real<M>(f: Function, v: &Variable<M>, x: f64) -> FmiError {
+    let (min, max) = match &v.kind {
+        Kind::Real(r) => (r.min, r.max),
+        _ => (None, None),
+    };
+    if x.is_finite() {
+        real_out_of_range(f, v.name, x, min, max)
+    } else {
+        non_finite(f, v.name, x)
     }
 }
 

@@ -529,20 +529,18 @@ impl<M: FmuModel> Instance<M> {
         self.log_call(|| {
             format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
         });
-        // The conditions of `step_arguments` in one expression; only a rejected step pays
-        // for finding out which one failed.
+        // The conditions of `step_arguments` in one expression of float comparisons (each
+        // false for a NaN; `x.abs() <= f64::MAX` is `x.is_finite()`); only a rejected step
+        // pays for finding out which one failed.
         let now = self.clock.time;
         let end = t + h;
-        let accepted = t.is_finite()
-            && h.is_finite()
+        let accepted = t.abs() <= f64::MAX
             && h > 0.0
-            && end.is_finite()
+            && h <= f64::MAX
             && end > t
-            && (t - now).abs() <= STEP_SLACK * now.abs().max(1.0)
-            && self
-                .clock
-                .stop_time
-                .is_none_or(|stop| end <= stop + STEP_SLACK * stop.abs().max(1.0));
+            && end <= f64::MAX
+            && (t - now).abs() <= slack(now)
+            && self.clock.stop_time.is_none_or(|stop| end <= stop + slack(stop));
         if !accepted {
             self.step_arguments(t, h)?;
         }
@@ -619,7 +617,7 @@ impl<M: FmuModel> Instance<M> {
         }
         let now = self.clock.time;
         let diff = t - now;
-        if diff.abs() > STEP_SLACK * now.abs().max(1.0) {
+        if diff.abs() > slack(now) {
             return Err(FmiError::Discontinuity {
                 expected: now,
                 got: t,
@@ -627,7 +625,7 @@ impl<M: FmuModel> Instance<M> {
             });
         }
         if let Some(stop) = self.clock.stop_time {
-            if end > stop + STEP_SLACK * stop.abs().max(1.0) {
+            if end > stop + slack(stop) {
                 return Err(FmiError::InvalidArgument {
                     function: f.name(),
                     message: format!("step to t = {end} goes beyond the stop time {stop}"),
@@ -704,6 +702,13 @@ impl<M: FmuModel> Instance<M> {
         let reason = "fmi2PendingStatus exists only for pending steps, which never happen";
         self.status(Function::GetStringStatus, kind, None, reason)
     }
+}
+
+/// The `fmi2DoStep` time slack at the finite time `x`: [`STEP_SLACK`] `* max(1, |x|)`.
+#[inline(always)]
+fn slack(x: f64) -> f64 {
+    let a = x.abs();
+    STEP_SLACK * if a > 1.0 { a } else { 1.0 }
 }
 
 /// `set(start)` for a variable that has both a setter and a start value.

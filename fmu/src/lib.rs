@@ -4,7 +4,8 @@
 //! saving) and declares one static table of [`Variable`]s. Everything an importer sees
 //! is derived from that table:
 //!
-//! * value references and O(1) get/set dispatch ([`VariableTable`]),
+//! * value references and O(1) get/set dispatch ([`VariableTable`]; for the Reals a
+//!   dense array of everything a get or set needs, built with the table),
 //! * the FMI state machine with a per-function allowed-state table ([`state`]),
 //!   causality/variability and argument checks on every call ([`Instance`], its
 //!   variable access in [`access`] and its FMU states in [`snapshot`]), typed errors
@@ -30,6 +31,7 @@
 pub mod abi;
 pub mod access;
 pub mod describe;
+mod dispatch;
 pub mod documentation;
 pub mod error;
 pub mod guid;

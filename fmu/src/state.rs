@@ -92,6 +92,15 @@ impl fmt::Display for FmiState {
 pub struct StateMask(u16);
 
 impl StateMask {
+    /// No state.
+    pub const EMPTY: StateMask = StateMask(0);
+
+    /// The states in both sets.
+    #[inline]
+    pub const fn and(self, other: StateMask) -> Self {
+        StateMask(self.0 & other.0)
+    }
+
     const fn of(states: &[FmiState]) -> Self {
         let mut m = 0;
         let mut i = 0;

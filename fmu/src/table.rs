@@ -12,6 +12,7 @@
 
 use model_description::types::{Causality, Variability};
 
+use crate::dispatch::RealSlot;
 use crate::model::{FmuModel, LogCategoryDef};
 use crate::variable::{Access, EnumType, Kind, Variable};
 
@@ -121,6 +122,8 @@ pub struct VariableTable<M: 'static> {
     vars: &'static [Variable<M>],
     vrs: Vec<u32>,
     by_vr: [Vec<usize>; 4],
+    /// The Reals' dispatch, indexed by value reference ([`dispatch`](crate::dispatch)).
+    reals: Vec<RealSlot<M>>,
     enum_types: Vec<&'static EnumType>,
     categories: Vec<LogCategoryDef>,
     guid: String,
@@ -135,6 +138,7 @@ impl<M: FmuModel> VariableTable<M> {
         let mut counters = [0u32; 4];
         let mut vrs = Vec::with_capacity(vars.len());
         let mut by_vr: [Vec<usize>; 4] = Default::default();
+        let mut reals = Vec::new();
         let mut names = std::collections::HashSet::new();
         let mut enum_types: Vec<&'static EnumType> = M::enum_types().to_vec();
         for (index, v) in vars.iter().enumerate() {
@@ -161,6 +165,7 @@ impl<M: FmuModel> VariableTable<M> {
                 }
             }
             if let Kind::Real(r) = &v.kind {
+                reals.push(RealSlot::new(index, v, r));
                 if let Some(unit) = r.unit {
                     let Some(def) = info.units.iter().find(|u| u.name == unit) else {
                         return Err(TableError::UndeclaredUnit {
@@ -202,6 +207,7 @@ impl<M: FmuModel> VariableTable<M> {
             vars,
             vrs,
             by_vr,
+            reals,
             enum_types,
             categories,
             guid: String::new(),
@@ -300,6 +306,12 @@ impl<M: 'static> VariableTable<M> {
     #[inline]
     pub fn lookup(&self, access: Access, vr: u32) -> Option<usize> {
         self.by_vr[access as usize].get(vr as usize).copied()
+    }
+
+    /// The dispatch entry of the Real with value reference `vr`, in O(1).
+    #[inline(always)]
+    pub(crate) fn real(&self, vr: u32) -> Option<&RealSlot<M>> {
+        self.reals.get(vr as usize)
     }
 
     /// The variable with this name (linear search; not for hot paths).

@@ -7,8 +7,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
 use super::guard::{
-    c_str, c_text, call_logger, component, free_snapshot, instance_tag, new_snapshot, null_arg,
-    slice, slice_mut, snapshot, with_instance, Component,
+    c_str, c_text, call_logger, caught, component, failed, free_snapshot, instance_tag,
+    new_snapshot, null_arg, slice, slice_mut, snapshot, with_instance, Component,
 };
 use super::registry;
 use super::types::*;
@@ -206,7 +206,41 @@ pub unsafe fn reset<M: FmuModel>(c: fmi2Component) -> fmi2Status {
 }
 
 /// `fmi2GetReal`.
+///
+/// The usual call, one value that can be read, takes an inline path: the instance check
+/// of every export, then [`Instance::get_real_one`] in `catch_unwind`, without the general
+/// path's frame. Every other call, and one whose value cannot be read (state, value
+/// reference, a value that is not finite), goes the general way, which says why.
+#[inline(always)]
 pub unsafe fn get_real<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    if nvr == 1 && !vr.is_null() && !value.is_null() {
+        // SAFETY: see `component`.
+        if let Some(comp) = unsafe { component::<M>(c) } {
+            // SAFETY: non-null, and the caller promises `nvr` = 1 element.
+            let vr0 = unsafe { *vr };
+            match catch_unwind(AssertUnwindSafe(|| comp.inst.get_real_one(vr0))) {
+                Ok(Some(x)) => {
+                    // SAFETY: as `vr`.
+                    unsafe { *value = x };
+                    return fmi2Status::fmi2OK;
+                }
+                Ok(None) => {}
+                Err(payload) => return caught(comp, payload),
+            }
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { get_real_any::<M>(c, vr, nvr, value) }
+}
+
+/// `fmi2GetReal`, every case.
+#[inline(never)]
+unsafe fn get_real_any<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -293,7 +327,37 @@ pub unsafe fn get_string<M: FmuModel>(
 }
 
 /// `fmi2SetReal`.
+///
+/// The usual call, one value that passes every check, takes an inline path as
+/// [`get_real`] does: [`Instance::set_real_one`] (the setter's own failure is recorded as
+/// in the general path). Every other call goes the general way.
+#[inline(always)]
 pub unsafe fn set_real<M: FmuModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    if nvr == 1 && !vr.is_null() && !value.is_null() {
+        // SAFETY: see `component`.
+        if let Some(comp) = unsafe { component::<M>(c) } {
+            // SAFETY: non-null, and the caller promises `nvr` = 1 element each.
+            let (vr0, x) = unsafe { (*vr, *value) };
+            match catch_unwind(AssertUnwindSafe(|| comp.inst.set_real_one(vr0, x))) {
+                Ok(Some(Ok(()))) => return fmi2Status::fmi2OK,
+                Ok(Some(Err(e))) => return failed(comp, e),
+                Ok(None) => {}
+                Err(payload) => return caught(comp, payload),
+            }
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { set_real_any::<M>(c, vr, nvr, value) }
+}
+
+/// `fmi2SetReal`, every case.
+#[inline(never)]
+unsafe fn set_real_any<M: FmuModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,

@@ -179,6 +179,31 @@ fn with_messages<M: FmuModel>(comp: &mut Component<M>, status: Status) -> fmi2St
     }
 }
 
+/// The end of an export's inline path (see [`common`](super::common)) that caught a
+/// panic, as [`with_instance`] ends a call that panicked: `fmi2Fatal`, the message logged.
+#[cold]
+#[inline(never)]
+pub(super) fn caught<M: FmuModel>(
+    comp: &mut Component<M>,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    let status = panicked(comp, payload);
+    with_messages(comp, status)
+}
+
+/// The end of an export's inline path whose call failed with `e`, as [`with_instance`]
+/// ends a failed call: the error recorded ([`Instance::fail`]: its status, the state it
+/// moves to, its message logged).
+#[cold]
+#[inline(never)]
+pub(super) fn failed<M: FmuModel>(comp: &mut Component<M>, e: FmiError) -> fmi2Status {
+    let status = match catch_unwind(AssertUnwindSafe(|| comp.inst.fail(e))) {
+        Ok(s) => s,
+        Err(payload) => panicked(comp, payload),
+    };
+    with_messages(comp, status)
+}
+
 /// A panic caught at the boundary: the instance becomes `Fatal`, with the panic's text.
 #[cold]
 #[inline(never)]
