@@ -526,20 +526,18 @@ impl<M: FmuModel> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
         let f = Function::DoStep;
         self.guard(f)?;
-        self.log_call(|| {
+        self.log_call(move || {
             format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
         });
-        // The conditions of `step_arguments` in one expression of float comparisons (each
-        // false for a NaN; `x.abs() <= f64::MAX` is `x.is_finite()`); only a rejected step
-        // pays for finding out which one failed.
+        // The conditions of `step_arguments` in four float comparisons (each false for a
+        // NaN); only a rejected step pays for finding out which one failed. The others
+        // follow: `t` is finite (an infinite `t` makes `t + h` infinite or not later than
+        // `t`), so `t + h > t` means `h > 0`, and `t + h` finite means `h` finite.
         let now = self.clock.time;
         let end = t + h;
-        let accepted = t.abs() <= f64::MAX
-            && h > 0.0
-            && h <= f64::MAX
+        let accepted = (t - now).abs() <= slack(now)
             && end > t
             && end <= f64::MAX
-            && (t - now).abs() <= slack(now)
             && self.clock.stop_time.is_none_or(|stop| end <= stop + slack(stop));
         if !accepted {
             self.step_arguments(t, h)?;
