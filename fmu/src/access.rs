@@ -188,7 +188,7 @@ impl<M: FmuModel> Instance<M> {
         check_len(f, vrs.len(), values.len())?;
         if let ([vr], [x]) = (vrs, values) {
             let r = self.check_real(f, *vr, *x)?;
-            return match (r.set, r.set_derivative) {
+            return match (r.set, r.clear_derivative) {
                 (Some(set), d) => apply_real(&mut self.model, set, d, *x),
                 (None, _) => Ok(()),
             };
@@ -221,7 +221,7 @@ impl<M: FmuModel> Instance<M> {
                 }
                 return Err(model_error(f, error));
             }
-            if let Some(d) = r.set_derivative {
+            if let Some(d) = r.clear_derivative {
                 d(&mut self.model, 0.0);
             }
         }
@@ -240,7 +240,7 @@ impl<M: FmuModel> Instance<M> {
         }
         // `set_in` is empty for a variable without a setter.
         let set = r.set?;
-        Some(apply_real(&mut self.model, set, r.set_derivative, x))
+        Some(apply_real(&mut self.model, set, r.clear_derivative, x))
     }
 
     /// The shape of `fmi2SetInteger`/`Boolean`/`String`, all values or none (see the
@@ -452,16 +452,16 @@ impl<M> Assign<M> for &str {
 }
 
 /// Set a Real to `x` (checked) with its setter `set`; a set input's derivative is cleared
-/// (its hook `set_derivative` called with `0.0`).
+/// (`clear_derivative`, its hook, called with `0.0`; none when the setter clears it).
 #[inline(always)]
 fn apply_real<M>(
     model: &mut M,
     set: Setter<M, f64>,
-    set_derivative: Option<fn(&mut M, f64)>,
+    clear_derivative: Option<fn(&mut M, f64)>,
     x: f64,
 ) -> Result<(), FmiError> {
     set(model, x).map_err(|error| model_error(Function::SetReal, error))?;
-    if let Some(d) = set_derivative {
+    if let Some(d) = clear_derivative {
         d(model, 0.0);
     }
     Ok(())

@@ -17,8 +17,9 @@ pub(crate) struct RealSlot<M: 'static> {
     pub(crate) get: fn(&M) -> f64,
     /// The setter (inputs and parameters).
     pub(crate) set: Option<Setter<M, f64>>,
-    /// The input-derivative hook, called with `0.0` when the input is set.
-    pub(crate) set_derivative: Option<fn(&mut M, f64)>,
+    /// The input-derivative hook to call with `0.0` when the input is set: none when the
+    /// setter clears the derivative itself ([`RealVar::setter_clears_derivative`]).
+    pub(crate) clear_derivative: Option<fn(&mut M, f64)>,
     /// The lower bound (`-inf` when the variable has none).
     pub(crate) lo: f64,
     /// The upper bound (`inf` when the variable has none).
@@ -42,7 +43,11 @@ impl<M: 'static> RealSlot<M> {
         RealSlot {
             get: r.get,
             set: r.set,
-            set_derivative: r.set_derivative,
+            clear_derivative: if r.setter_clears_derivative {
+                None
+            } else {
+                r.set_derivative
+            },
             lo: r.min.unwrap_or(f64::NEG_INFINITY),
             hi: r.max.unwrap_or(f64::INFINITY),
             set_in,
@@ -105,5 +110,18 @@ mod tests {
 
         let output = Variable::<M>::real("y", |m| m.0).output();
         assert_eq!(slot(&output).set_in, StateMask::EMPTY);
+
+        // The derivative is cleared after a set by the hook, unless the setter does it.
+        fn hook(m: &mut M, r: f64) {
+            m.0 = r;
+        }
+        let with_hook = Variable::<M>::real("w", |m| m.0)
+            .input()
+            .set_real(set)
+            .set_derivative(hook)
+            .start(0.0);
+        assert!(slot(&with_hook).clear_derivative.is_some());
+        let clearing = with_hook.setter_clears_derivative();
+        assert!(slot(&clearing).clear_derivative.is_none());
     }
 }

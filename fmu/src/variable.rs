@@ -99,8 +99,13 @@ pub struct RealVar<M: 'static> {
     /// Setter (inputs and parameters).
     pub set: Option<Setter<M, f64>>,
     /// Receives the first time derivative from `fmi2SetRealInputDerivatives` (inputs
-    /// only); the layer calls it with `0.0` whenever the input is set again.
+    /// only); the layer calls it with `0.0` whenever the input is set again, unless
+    /// [`setter_clears_derivative`](Self::setter_clears_derivative).
     pub set_derivative: Option<fn(&mut M, f64)>,
+    /// The setter itself clears the derivative (as setting an input does in FMI 2.0), so
+    /// the layer does not call `set_derivative(0.0)` after it: the model's promise
+    /// ([`Variable::setter_clears_derivative`]).
+    pub setter_clears_derivative: bool,
 }
 
 /// Attributes and accessors of an Integer variable.
@@ -286,6 +291,7 @@ impl<M> Variable<M> {
                 get,
                 set: None,
                 set_derivative: None,
+                setter_clears_derivative: false,
             }),
             Variability::Continuous,
         )
@@ -442,6 +448,18 @@ impl<M> Variable<M> {
         match &mut self.kind {
             Kind::Real(r) => r.set_derivative = Some(set),
             _ => panic!("set_derivative on a variable that is not Real"),
+        }
+        self
+    }
+
+    /// Declare that the setter of this Real input clears its derivative itself (sets it
+    /// to zero, as setting an input does in FMI 2.0): the layer then does not call the
+    /// [`set_derivative`](Self::set_derivative) hook with `0.0` after every set, which
+    /// saves a call per `fmi2SetReal`. A promise of the model, to be tested by it.
+    pub const fn setter_clears_derivative(mut self) -> Self {
+        match &mut self.kind {
+            Kind::Real(r) => r.setter_clears_derivative = true,
+            _ => panic!("setter_clears_derivative on a variable that is not Real"),
         }
         self
     }

@@ -174,6 +174,38 @@ mod tests {
     use super::*;
     use crate::variables::VARIABLES;
 
+    /// The inputs promise the layer that their setter clears their derivative
+    /// (`setter_clears_derivative`: the layer then skips its hook after a set): before
+    /// initialization (staged) and after it (on the gyro), every input's setter leaves no
+    /// derivative behind, and every input with a derivative hook makes that promise.
+    #[test]
+    fn every_input_setter_clears_its_derivative() {
+        let mut inputs = 0;
+        for v in &VARIABLES {
+            let fmu::Kind::Real(r) = &v.kind else {
+                continue;
+            };
+            let (Some(hook), Some(set), Some(start)) = (r.set_derivative, r.set, r.start) else {
+                continue;
+            };
+            assert!(r.setter_clears_derivative, "{} does not promise it", v.name);
+            inputs += 1;
+            let mut m = EigenGyro::with_defaults();
+            hook(&mut m, 1.0);
+            assert_ne!(m.d_inputs, Inputs::ZERO, "{}: the hook stages nothing", v.name);
+            assert!(set(&mut m, start).is_ok());
+            assert_eq!(m.d_inputs, Inputs::ZERO, "{} before initialization", v.name);
+            let g = Gyro::new(m.config.gyro.clone(), m.config.inputs);
+            m.gyro = Some(g.unwrap_or_else(|e| panic!("the defaults initialize: {e}")));
+            hook(&mut m, 1.0);
+            let after = |m: &EigenGyro| m.gyro.as_ref().map(|g| *g.input_derivatives());
+            assert_ne!(after(&m), Some(Inputs::ZERO), "{}: the hook sets nothing", v.name);
+            assert!(set(&mut m, start).is_ok());
+            assert_eq!(after(&m), Some(Inputs::ZERO), "{} after initialization", v.name);
+        }
+        assert_eq!(inputs, 6, "the contract's six inputs");
+    }
+
     /// The quick output check sees every Real output: each reads a field of `Outputs`
     /// (all NaN there makes each NaN), and a NaN in any field is caught.
     #[test]

@@ -118,7 +118,9 @@ const fn variable<const K: usize>() -> V {
         (Slot::Input(_), _) => V::real(e.name, get_input::<K>)
             .input()
             .set_real(set_input::<K>)
-            .set_derivative(set_input_derivative::<K>),
+            .set_derivative(set_input_derivative::<K>)
+            // `EigenGyro::set_input` clears the input's derivative (staged or on the gyro).
+            .setter_clears_derivative(),
         (Slot::Output(_), Kind::Boolean) => V::boolean(e.name, get_flag_output::<K>).output(),
         (Slot::Output(_), _) => V::real(e.name, get_output::<K>).output(),
         (Slot::Calculated(_), _) => V::real(e.name, get_calculated::<K>).calculated_parameter(),
