@@ -522,30 +522,56 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// `fmi2DoStep`.
-    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
         let f = Function::DoStep;
         self.guard(f)?;
         self.log_call(move || {
             format!("fmi2DoStep(currentCommunicationPoint = {t}, communicationStepSize = {h})")
         });
-        // The conditions of `step_arguments` in four float comparisons (each false for a
-        // NaN); only a rejected step pays for finding out which one failed. The others
-        // follow: `t` is finite (an infinite `t` makes `t + h` infinite or not later than
-        // `t`), so `t + h > t` means `h > 0`, and `t + h` finite means `h` finite.
-        let now = self.clock.time;
-        let end = t + h;
-        let accepted = (t - now).abs() <= slack(now)
-            && end > t
-            && end <= f64::MAX
-            && self.clock.stop_time.is_none_or(|stop| end <= stop + slack(stop));
-        if !accepted {
+        if !self.step_accepted(t, h) {
             self.step_arguments(t, h)?;
         }
+        self.step(t, h)
+    }
+
+    /// [`do_step`](Self::do_step) when the state allows it, nothing is to be logged and
+    /// the arguments pass [`step_accepted`](Self::step_accepted): the step's result.
+    /// `None` otherwise, with nothing changed: `do_step` then logs the call or tells why
+    /// it is refused. The ABI's path for the usual call, inlined into it.
+    #[inline(always)]
+    pub(crate) fn do_step_quick(&mut self, t: f64, h: f64) -> Option<Result<(), FmiError>> {
+        if !(Function::DoStep.allowed().contains(self.clock.state)
+            && !self.logging.on
+            && self.step_accepted(t, h))
+        {
+            return None;
+        }
+        Some(self.step(t, h))
+    }
+
+    /// The conditions of [`step_arguments`](Self::step_arguments) in four float comparisons
+    /// (each false for a NaN); only a rejected step pays for finding out which one failed.
+    /// The others follow: `t` is finite (an infinite `t` makes `t + h` infinite or not
+    /// later than `t`), so `t + h > t` means `h > 0`, and `t + h` finite means `h` finite.
+    #[inline(always)]
+    fn step_accepted(&self, t: f64, h: f64) -> bool {
+        let now = self.clock.time;
+        let end = t + h;
+        (t - now).abs() <= slack(now)
+            && end > t
+            && end <= f64::MAX
+            && self.clock.stop_time.is_none_or(|stop| end <= stop + slack(stop))
+    }
+
+    /// The step of `fmi2DoStep(t, h)`, its arguments checked: the model's step, then its
+    /// outputs checked finite; the time moves to `t + h`.
+    #[inline(always)]
+    fn step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
         match self.model_log_call(|m, log| m.do_step(t, h, log)) {
             Ok(()) => {
+                let end = t + h;
                 self.clock.time = end;
-                self.outputs_finite(f)?;
+                self.outputs_finite(Function::DoStep)?;
                 self.clock.last_successful_time = end;
                 Ok(())
             }

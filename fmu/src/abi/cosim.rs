@@ -2,7 +2,11 @@
 //! stepping, cancelling and the status queries. Each is the guard around one safe
 //! [`Instance`](crate::instance::Instance) call.
 
-use super::guard::{c_text, null_arg, slice, with_instance, Component};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use super::guard::{
+    c_text, caught, component, failed, null_arg, slice, succeeded, with_instance, Component,
+};
 use super::types::*;
 use crate::error::FmiError;
 use crate::model::FmuModel;
@@ -43,19 +47,40 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel>(
 }
 
 /// `fmi2DoStep`.
+///
+/// The usual call (the state allows it, nothing to log, arguments accepted on the quick
+/// test) takes an inline path, as `fmi2GetReal` does: [`Instance::do_step_quick`] in
+/// `catch_unwind`; a failure, or messages the model queued, end as in the general path.
+/// Every other call goes the general way.
+///
+/// [`Instance::do_step_quick`]: crate::instance::Instance::do_step_quick
+#[inline(always)]
 pub unsafe fn do_step<M: FmuModel>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
     communication_step_size: fmi2Real,
     _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
 ) -> fmi2Status {
-    // SAFETY: guard.
-    unsafe {
-        with_instance::<M>(c, |comp| {
-            comp.inst
-                .do_step(current_communication_point, communication_step_size)
-        })
+    let (t, h) = (current_communication_point, communication_step_size);
+    // SAFETY: see `component`.
+    if let Some(comp) = unsafe { component::<M>(c) } {
+        match catch_unwind(AssertUnwindSafe(|| comp.inst.do_step_quick(t, h))) {
+            Ok(Some(Ok(()))) if !comp.inst.has_messages() => return fmi2Status::fmi2OK,
+            Ok(Some(Ok(()))) => return succeeded(comp),
+            Ok(Some(Err(e))) => return failed(comp, e),
+            Ok(None) => {}
+            Err(payload) => return caught(comp, payload),
+        }
     }
+    // SAFETY: forwarded.
+    unsafe { do_step_any::<M>(c, t, h) }
+}
+
+/// `fmi2DoStep`, every case.
+#[inline(never)]
+unsafe fn do_step_any<M: FmuModel>(c: fmi2Component, t: fmi2Real, h: fmi2Real) -> fmi2Status {
+    // SAFETY: guard.
+    unsafe { with_instance::<M>(c, |comp| comp.inst.do_step(t, h)) }
 }
 
 /// `fmi2CancelStep`: never a step to cancel.

@@ -191,6 +191,14 @@ pub(super) fn caught<M: FmuModel>(
     with_messages(comp, status)
 }
 
+/// The end of an export's inline path whose call succeeded and queued messages, as
+/// [`with_instance`] ends one (`fmi2Warning` for a warning; the messages logged).
+#[cold]
+#[inline(never)]
+pub(super) fn succeeded<M: FmuModel>(comp: &mut Component<M>) -> fmi2Status {
+    with_messages(comp, Status::Ok)
+}
+
 /// The end of an export's inline path whose call failed with `e`, as [`with_instance`]
 /// ends a failed call: the error recorded ([`Instance::fail`]: its status, the state it
 /// moves to, its message logged).
