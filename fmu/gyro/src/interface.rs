@@ -177,7 +177,9 @@ impl FmuModel for EigenGyro {
         };
         match g.advance_within(h, self.max_internal_steps as u64) {
             Ok(()) => {
-                self.refresh();
+                // The layer checks them next, and an importer reads them.
+                let o = g.outputs();
+                self.cache_outputs(o);
                 Ok(())
             }
             Err(e) => Err(step_failed(t, h, e)),

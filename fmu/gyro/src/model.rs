@@ -88,6 +88,14 @@ impl EigenGyro {
             .map_or(self.config.inputs, |g| *g.inputs())
     }
 
+    /// Cache `o`, the outputs of the current state and inputs (computed by the caller,
+    /// which had the gyro at hand: a step, whose outputs the layer checks right after).
+    #[inline]
+    pub(crate) fn cache_outputs(&self, o: Outputs) {
+        self.outputs.set(o);
+        self.outputs_fresh.set(true);
+    }
+
     /// Forget the cached outputs (the state or an input changed).
     #[inline]
     pub(crate) fn refresh(&mut self) {
