@@ -34,6 +34,9 @@ pub use cosim::*;
 pub use guard::{with_instance, Component};
 pub use types::*;
 
+#[cfg(test)]
+mod tests;
+
 /// Export the 34 FMI 2.0 Co-Simulation functions for model type `$model`. Invoke once,
 /// at the root of the model's `cdylib` crate.
 #[macro_export]
