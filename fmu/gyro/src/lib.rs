@@ -17,3 +17,6 @@ pub mod model;
 pub mod variables;
 
 fmu::export_fmi2!(interface::EigenGyro);
+
+#[cfg(test)]
+mod tests;

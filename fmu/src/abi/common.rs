@@ -18,6 +18,9 @@ use crate::model::FmuModel;
 use crate::state::Function;
 use crate::status::{LogMessage, Status};
 
+/// Up to this many Booleans per `fmi2GetBoolean` are converted without allocation.
+const SMALL_GET: usize = 16;
+
 /// `fmi2GetTypesPlatform`.
 pub fn get_types_platform() -> fmi2String {
     c"default".as_ptr()
@@ -291,9 +294,17 @@ pub unsafe fn get_boolean<M: FmuModel>(
             comp.inst.guard(f)?;
             let vrs = slice(vr, nvr, "vr", f)?;
             let out = slice_mut(value, nvr, "value", f)?;
-            let mut b = vec![false; nvr];
-            comp.inst.get_boolean(vrs, &mut b)?;
-            for (o, x) in out.iter_mut().zip(b) {
+            // The values as `bool` first: on the stack for the usual few, no allocation.
+            let mut small = [false; SMALL_GET];
+            let mut large = Vec::new();
+            let b: &mut [bool] = if nvr <= SMALL_GET {
+                &mut small[..nvr]
+            } else {
+                large.resize(nvr, false);
+                &mut large
+            };
+            comp.inst.get_boolean(vrs, b)?;
+            for (o, &x) in out.iter_mut().zip(b.iter()) {
                 *o = if x { fmi2True } else { fmi2False };
             }
             Ok(())
