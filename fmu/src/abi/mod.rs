@@ -9,7 +9,10 @@
 //! before anything is read through it), the instance's tag, `catch_unwind` (a panic never crosses the C boundary; it turns
 //! the instance `Fatal`), then the safe [`Instance`](crate::instance::Instance) method, whose `Result` becomes the
 //! status; its messages go to the FMI logger as `logger(env, name, status, category,
-//! "%s", text)` — the text is never a format string.
+//! "%s", text)` — the text is never a format string. The usual calls of the stepping loop
+//! (`fmi2GetReal` and `fmi2SetReal` of one value, `fmi2DoStep` in `stepComplete` with
+//! logging off) run inline in their export with the same pointer check and `catch_unwind`
+//! and end a failure the way the guard does; anything else they hand to the guard.
 //!
 //! This is the only module of the crate with `unsafe` code. Its obligations are the C
 //! caller's: pointers are either NULL or valid for the lengths passed, strings are
