@@ -560,7 +560,10 @@ impl<M: FmuModel> Instance<M> {
         (t - now).abs() <= slack(now)
             && end > t
             && end <= f64::MAX
-            && self.clock.stop_time.is_none_or(|stop| end <= stop + slack(stop))
+            && self
+                .clock
+                .stop_time
+                .is_none_or(|stop| end <= stop + slack(stop))
     }
 
     /// The step of `fmi2DoStep(t, h)`, its arguments checked: the model's step, then its

@@ -200,16 +200,31 @@ mod tests {
             inputs += 1;
             let mut m = EigenGyro::with_defaults();
             hook(&mut m, 1.0);
-            assert_ne!(m.d_inputs, Inputs::ZERO, "{}: the hook stages nothing", v.name);
+            assert_ne!(
+                m.d_inputs,
+                Inputs::ZERO,
+                "{}: the hook stages nothing",
+                v.name
+            );
             assert!(set(&mut m, start).is_ok());
             assert_eq!(m.d_inputs, Inputs::ZERO, "{} before initialization", v.name);
             let g = Gyro::new(m.config.gyro.clone(), m.config.inputs);
             m.gyro = Some(g.unwrap_or_else(|e| panic!("the defaults initialize: {e}")));
             hook(&mut m, 1.0);
             let after = |m: &EigenGyro| m.gyro.as_ref().map(|g| *g.input_derivatives());
-            assert_ne!(after(&m), Some(Inputs::ZERO), "{}: the hook sets nothing", v.name);
+            assert_ne!(
+                after(&m),
+                Some(Inputs::ZERO),
+                "{}: the hook sets nothing",
+                v.name
+            );
             assert!(set(&mut m, start).is_ok());
-            assert_eq!(after(&m), Some(Inputs::ZERO), "{} after initialization", v.name);
+            assert_eq!(
+                after(&m),
+                Some(Inputs::ZERO),
+                "{} after initialization",
+                v.name
+            );
         }
         assert_eq!(inputs, 6, "the contract's six inputs");
     }

@@ -64,7 +64,10 @@ fn allocations_of_the_stepping_loop(noise: bool, steps: usize) -> usize {
             assert_eq!(c::fmi2SetReal(inst, &rate, 1, &u), ok);
             assert_eq!(c::fmi2DoStep(inst, t, h, fmi2True), ok, "{:?}", log.take());
             assert_eq!(c::fmi2GetReal(inst, &estimate, 1, outputs.as_mut_ptr()), ok);
-            assert_eq!(c::fmi2GetReal(inst, reads.as_ptr(), 2, outputs.as_mut_ptr()), ok);
+            assert_eq!(
+                c::fmi2GetReal(inst, reads.as_ptr(), 2, outputs.as_mut_ptr()),
+                ok
+            );
             assert_eq!(c::fmi2GetBoolean(inst, &locked, 1, &mut flag), ok);
             t += h;
         }

@@ -158,7 +158,10 @@ impl Live {
         assert!(!c.is_null(), "instantiated");
         // SAFETY: a live instance.
         unsafe {
-            assert_eq!(setup_experiment::<Echo>(c, 0, 0.0, 0.0, 0, 0.0), fmi2Status::fmi2OK);
+            assert_eq!(
+                setup_experiment::<Echo>(c, 0, 0.0, 0.0, 0, 0.0),
+                fmi2Status::fmi2OK
+            );
             assert_eq!(enter_initialization_mode::<Echo>(c), fmi2Status::fmi2OK);
             assert_eq!(exit_initialization_mode::<Echo>(c), fmi2Status::fmi2OK);
         }
@@ -215,11 +218,17 @@ fn one_value_gets_and_sets_agree_with_the_general_path() {
     // The same through the general path (two values a call).
     let (vrs, xs) = ([U, P], [4.0, 0.5]);
     // SAFETY: two elements each.
-    assert_eq!(unsafe { set_real::<Echo>(e.c, vrs.as_ptr(), 2, xs.as_ptr()) }, OK);
+    assert_eq!(
+        unsafe { set_real::<Echo>(e.c, vrs.as_ptr(), 2, xs.as_ptr()) },
+        OK
+    );
     let mut out = [0.0; 2];
     let vrs = [Y, U];
     // SAFETY: two elements each.
-    assert_eq!(unsafe { get_real::<Echo>(e.c, vrs.as_ptr(), 2, out.as_mut_ptr()) }, OK);
+    assert_eq!(
+        unsafe { get_real::<Echo>(e.c, vrs.as_ptr(), 2, out.as_mut_ptr()) },
+        OK
+    );
     assert_eq!(out, [2.0, 4.0]);
     assert_eq!(e.step(0.0, 0.1), OK);
     assert!(e.log.take().is_empty(), "nothing logged on success");
@@ -267,10 +276,16 @@ fn unknown_references_and_null_arrays_are_errors() {
     let e = Live::new();
     let mut out = 0.0;
     // SAFETY: NULL is checked.
-    assert_eq!(unsafe { get_real::<Echo>(e.c, ptr::null(), 1, &mut out) }, ERROR);
+    assert_eq!(
+        unsafe { get_real::<Echo>(e.c, ptr::null(), 1, &mut out) },
+        ERROR
+    );
     let e = Live::new();
     // SAFETY: NULL is checked.
-    assert_eq!(unsafe { get_real::<Echo>(e.c, &U, 1, ptr::null_mut()) }, ERROR);
+    assert_eq!(
+        unsafe { get_real::<Echo>(e.c, &U, 1, ptr::null_mut()) },
+        ERROR
+    );
     let e = Live::new();
     assert_eq!(e.get(99).0, ERROR);
     assert!(e.message().1.contains("99"));
@@ -310,7 +325,13 @@ fn steps_check_their_arguments_and_a_failed_one_is_discard() {
     let e = Live::new();
     assert_eq!(e.step(0.0, 0.1), OK);
     // Not at the instance time, not forward, not finite.
-    for (t, h) in [(0.5, 0.1), (0.1, 0.0), (0.1, -0.1), (0.1, f64::NAN), (f64::NAN, 0.1)] {
+    for (t, h) in [
+        (0.5, 0.1),
+        (0.1, 0.0),
+        (0.1, -0.1),
+        (0.1, f64::NAN),
+        (f64::NAN, 0.1),
+    ] {
         let e = Live::new();
         assert_eq!(e.step(0.0, 0.1), OK);
         assert_eq!(e.step(t, h), ERROR, "t = {t}, h = {h}");
@@ -355,5 +376,4 @@ fn calls_on_a_freed_or_foreign_pointer_are_refused_unread() {
             free_instance::<Echo>(p);
         }
     }
-
 }
