@@ -5,13 +5,15 @@
 //! |---|---|
 //! | eigenfrequencies, eigen axis, split | modal analysis of `(M, K)` |
 //! | best `α_in`, `α_out`, tuning gain, split after tuning | [`calibrate`](mod@super::calibrate) |
-//! | quadrature reduction | `|Y_s|` at the drive resonance, `α = 1` against the calibrated `α` (no tuning, `Ω = 0`) |
+//! | quadrature reduction | motional `|Y_s|` at the drive resonance (no tuning, `Ω = 0`), `α = 1` against `α` off the closed form by the coefficient grid: RMS over the quantization cell (below) |
 //! | scale factor | `V_d · H(0)`, the in-phase sense current per rad/s at the drive resonance |
 //! | rate bandwidth | first `ω_m` with `|H(ω_m)| = |H(0)|/√2` |
 //! | mechanical bandwidth | full width between the half-power points of `|Y_d|` |
 //! | motional resistance | `1/|Y_d|` at the drive resonance |
 //! | TCF | drive-mode frequency at `T ± 10 K` |
-//! | in-phase error | in-phase sense current at `Ω = 0`, over the scale factor |
+//! | in-phase error, quadrature error | in-phase and quadrature sense current at `Ω = 0` (feedthrough included), over the scale factor |
+//! | drive S21 peak | [`transmission`](crate::transmission) at the calibrated drive resonance, 50 Ω ports |
+//! | kinetic energy | drive-mode kinetic energy `¼ m ω² |X|²` (time average) at the operating point |
 //!
 //! Closed forms to compare with: the mode-matched scale factor
 //! `2 A_g Q V_d (η_s/η_d) / (ω₀ R_m)`, bandwidths `f₀/2Q` and `f₀/Q`, and the in-phase error
@@ -19,15 +21,43 @@
 //! `g_sd = φ_sᵀ G φ_d` (for the 2-DOF device `c₁₂/(2 m A_g)` when the modes lie on the
 //! electrode axes).
 //!
-//! With exact coefficients (`alpha_resolution = 0`) the calibrated virtual electrodes lie on
-//! the computed eigenmodes to rounding, so the quadrature reduction is limited only by
-//! floating point (≈ 250 dB); a finite `alpha_resolution` gives the figure that a real
-//! potentiometer or DAC of that step achieves.
+//! Closed forms to compare with for the default device: with `R_m` the drive mode's motional
+//! resistance (`η_d² = c_d/R_m`), the mode-matched scale factor is
+//! `2 A_g V_d (η_s/η_d) m η_d² / (c_d c_s) = 2 A_g Q_s V_d (η_s/η_d)/(ω_s R_m)` — the *sense*
+//! mode's Q — and the bandwidths are `f/2Q_s` and `f/Q_d`.
+//!
+//! # Quadrature reduction at a coefficient resolution
+//! The figure is a property of the interface's resolution `r`, not of one rounding: the
+//! two potentiometers set `α_in`, `α_out` each somewhere in its quantization cell around the
+//! closed-form value, so the figure is the ratio of the zero-rate output as fabricated to its
+//! **RMS over the cell**, `α_in = α_in* + e_in`, `α_out = α_out* + e_out`, `e` independent and
+//! uniform on `[−r/2, r/2]`:
+//!
+//! ```text
+//! QR(r) = 10 log₁₀ ( |Z(α = 1)|² / E|Z(α* + e)|² ),
+//! ```
+//!
+//! `E` by a 3 × 3 Gauss–Legendre rule (exact for `|Z|²` quadratic in `e`, which it is to
+//! `O(e³)`). `Z` is the motional sense current: the feedthrough is an electrical coupling that
+//! eigenmode operation does not address (reported on its own as part of the quadrature error).
+//! `QR` grows as `r` shrinks (`E|Z|² ∝ r²`: 6 dB per halving) and at `r = 0` is the
+//! floating-point limit (~250 dB): the calibrated virtual electrodes lie on the computed
+//! eigenmodes to rounding. The device's own rounding (`quadrature_reduction_applied_db`) and
+//! the exact figure (`quadrature_reduction_exact_db`) are reported beside it.
+//!
+//! # Kinetic energy
+//! The drive-mode kinetic energy is reported as the **time average** `E = ¼ m ω² |X|²` of the
+//! motion `q = Re(X e^{jωt})` (its peak `½ m ω² |X|²` is twice it). In those terms the
+//! one-sided Brownian noise-equivalent rate is `S_B = k_B T ω / (2 Q_s A_g² E)`: the paper's
+//! 0.593 nJ and 24.7 (deg/h)/√Hz agree only if its "maximum kinetic energy" is this time
+//! average (as a peak, 0.593 nJ would give 34.9 (deg/h)/√Hz); the model's operating point
+//! (90 mV, 1082 Ω, Q 6300) gives ≈ 0.6 nJ time-averaged, 1.2 nJ peak.
 
 use crate::calibrate::{calibrate_quantized, Calibration};
-use crate::device::{DeviceModel, Gyroscope, Resonator, Setting};
+use crate::device::{DeviceModel, Gyroscope, Ports, Resonator, Setting};
 use crate::error::GyroError;
 use crate::response::demodulate;
+use crate::transmission::transmission;
 use faer::c64;
 use solver::modal::Modes;
 use std::f64::consts::PI;
@@ -246,6 +276,16 @@ pub struct Figures {
     pub tcf_ppm_per_k: f64,
     /// In-phase (rate-like) zero-rate error at the calibrated point (deg/s).
     pub in_phase_error_dps: f64,
+    /// Quadrature zero-rate error at the calibrated point, feedthrough included (deg/s).
+    pub quadrature_error_dps: f64,
+    /// Quadrature reduction with exact coefficients (dB, the floating-point limit).
+    pub quadrature_reduction_exact_db: f64,
+    /// Quadrature reduction at this device's rounding of the coefficients (dB).
+    pub quadrature_reduction_applied_db: f64,
+    /// `|S₂₁|` drive to pickoff between 50 Ω ports at the calibrated drive resonance (dB).
+    pub drive_s21_peak_db: f64,
+    /// Drive-mode kinetic energy, time average `¼ m ω² |X|²` (J).
+    pub kinetic_energy: f64,
 }
 
 /// Compute every [`Figures`] entry for a gyroscope under `c`.
@@ -267,24 +307,26 @@ pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
 
     let tuned = OperatingPoint::new(&model, cal.setting, &cal)?;
     let fabricated = OperatingPoint::new(&model, Setting::FABRICATED, &cal)?;
-    let eigen_only = OperatingPoint::new(
-        &model,
-        Setting {
-            tuning_gain: 0.0,
-            ..cal.setting
-        },
-        &cal,
-    )?;
     let sf = tuned.scale_factor(c)?;
-    let zro_fab = {
-        let (i, q) = fabricated.zero_rate_output(c);
-        i.hypot(q)
+    let qr = quadrature_reduction(&model, &cal, c.alpha_resolution)?;
+    let (inphase, quadrature) = tuned.zero_rate_output(c);
+    let peak = transmission(&model, &cal.setting, tuned.omega_drive / (2.0 * PI))?;
+    let kinetic = {
+        let x = tuned
+            .resonator
+            .response(tuned.omega_drive, 0.0)?
+            .displacement;
+        let w = tuned.omega_drive * c.drive_voltage;
+        let m = model.mass();
+        let n = model.dim();
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                e += m[(i, j)] * (x[i].conj() * x[j]).re;
+            }
+        }
+        0.25 * w * w * e
     };
-    let zro_best = {
-        let (i, q) = eigen_only.zero_rate_output(c);
-        i.hypot(q)
-    };
-    let (inphase, _) = tuned.zero_rate_output(c);
 
     let tcf = {
         let dt = 10.0;
@@ -303,7 +345,7 @@ pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
         best_alpha_out: cal.setting.alpha_out,
         tuning_gain_for_match: cal.setting.tuning_gain,
         split_after_tuning_ppm: (cal.tuned_hz[1] - cal.tuned_hz[0]).abs() / f0_t * 1e6,
-        quadrature_reduction_db: 20.0 * (zro_fab / zro_best).log10(),
+        quadrature_reduction_db: qr.rms_db,
         scale_factor_na_per_dps: sf * NA_PER_DPS,
         bandwidth_hz: tuned.rate_bandwidth_hz(c)?,
         scale_factor_fabricated_na_per_dps: fabricated.scale_factor(c)? * NA_PER_DPS,
@@ -311,15 +353,84 @@ pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
         motional_resistance_ohm: 1.0 / tuned.pickoff.norm(),
         tcf_ppm_per_k: tcf,
         in_phase_error_dps: (inphase / sf).to_degrees(),
+        quadrature_error_dps: (quadrature / sf).to_degrees(),
+        quadrature_reduction_exact_db: qr.exact_db,
+        quadrature_reduction_applied_db: qr.applied_db,
+        drive_s21_peak_db: peak.drive_db(),
+        kinetic_energy: kinetic,
     })
 }
 
-/// Closed-form mode-matched scale factor `2 A_g Q V_d (η_s/η_d)/(ω₀ R_m)` (A/(rad/s)).
+/// The quadrature reduction of a device at a coefficient resolution (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuadratureReduction {
+    /// RMS over the quantization cell (dB): the figure of the resolution.
+    pub rms_db: f64,
+    /// With exact coefficients (dB).
+    pub exact_db: f64,
+    /// At the calibration's own coefficients (dB).
+    pub applied_db: f64,
+}
+
+/// The quadrature reduction of `model` (calibrated by `cal`, whose `alpha_exact` are the
+/// closed-form coefficients) at `resolution` (module docs).
+pub fn quadrature_reduction(
+    model: &DeviceModel,
+    cal: &Calibration,
+    resolution: f64,
+) -> Result<QuadratureReduction, GyroError> {
+    GyroError::check_non_negative("alpha_resolution", resolution)?;
+    // The motional sense current: no port couplings.
+    let motional = model.clone().with_ports(Ports::default())?;
+    let z = |alpha_in: f64, alpha_out: f64| -> Result<f64, GyroError> {
+        let s = Setting {
+            alpha_in,
+            alpha_out,
+            tuning_gain: 0.0,
+        };
+        Ok(OperatingPoint::new(&motional, s, cal)?.sense.norm())
+    };
+    let fab = z(1.0, 1.0)?;
+    let [a_in, a_out] = cal.alpha_exact;
+    let exact = z(a_in, a_out)?;
+    let applied = z(cal.setting.alpha_in, cal.setting.alpha_out)?;
+    let rms = if resolution > 0.0 {
+        // 3-point Gauss–Legendre on [−r/2, r/2], weights normalized to a mean.
+        let x = 0.5 * resolution * (0.6f64).sqrt();
+        let nodes = [(-x, 5.0 / 18.0), (0.0, 8.0 / 18.0), (x, 5.0 / 18.0)];
+        let mut mean2 = 0.0;
+        for (ei, wi) in nodes {
+            for (eo, wo) in nodes {
+                let v = z(a_in + ei, a_out + eo)?;
+                mean2 += wi * wo * v * v;
+            }
+        }
+        mean2.sqrt()
+    } else {
+        exact
+    };
+    let ratio_db = |den: f64| 20.0 * (fab / den.max(f64::MIN_POSITIVE)).log10();
+    Ok(QuadratureReduction {
+        rms_db: ratio_db(rms),
+        exact_db: ratio_db(exact),
+        applied_db: ratio_db(applied),
+    })
+}
+
+/// Closed-form mode-matched scale factor (A/(rad/s)) of the default roles (eigenmode 1
+/// drives, eigenmode 2 senses): `2 A_g V_d (η_s/η_d) m η_d² / (c₁ c₂)`, which at `T_ref` is
+/// `2 A_g Q₂ V_d (η_s/η_d)/(ω₂ R_m)` (module docs); with equal Q the paper's
+/// `2 A_g Q V_d (η_s/η_d)/(ω₀ R_m)`.
 pub fn scale_factor_closed_form(gyro: &Gyroscope, c: &Conditions) -> f64 {
     let p = gyro.params();
-    let w0 = 2.0 * PI * p.f0 * p.frequency_factor(c.temperature);
-    2.0 * p.angular_gain * p.quality_factor * c.drive_voltage * p.sense_coupling_ratio
-        / (w0 * p.motional_resistance)
+    let d = p.derived(c.temperature);
+    2.0 * p.angular_gain
+        * c.drive_voltage
+        * p.sense_coupling_ratio
+        * p.effective_mass
+        * d.eta_d
+        * d.eta_d
+        / (d.c_modes[0] * d.c_modes[1])
 }
 
 /// One point of a frequency sweep: admittances per drive volt (A/V).

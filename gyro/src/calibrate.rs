@@ -33,6 +33,43 @@
 //!
 //! The split after tuning is then computed again by a modal analysis of the tuned
 //! stiffness (symmetric when `u_in = u_out`, otherwise the general eigenvalues of `M⁻¹K`).
+//!
+//! # Quantized coefficients: what the interface does
+//! With `α` on a grid of step `r` (`alpha_resolution`), the virtual electrodes sit off the
+//! drive mode by angles `δ_in`, `δ_out` (`δ ≈ 1.34 Δα` for the default pair). Then no tuning
+//! gain matches the first-order eigenvalue formula's promise: in the modal frame the tuned
+//! stiffness is `diag(λ_d, λ_s) − γ (c_in c_out, c_in s_out; s_in c_out, s_in s_out)`
+//! (`c = cos δ`, `s = sin δ`, `γ = g k_ref`), and the gap of its eigenvalues is
+//! `2 sqrt(Δ(γ))` with the quadratic
+//!
+//! ```text
+//! Δ(γ) = ((K₁₁ − K₂₂)/2 − γ (u₁w₁ − u₂w₂)/2)² + (K₁₂ − γ u₁w₂)(K₂₁ − γ u₂w₁)     (u = u_in, w = u_out)
+//! ```
+//!
+//! For `δ_in`, `δ_out` of the same sign (both `α` rounded the same way, as the same grid
+//! rounds one `α`) the last product stays positive: an avoided crossing whose smallest gap is
+//! `≈ 2 |λ_d − λ_s| |δ|` — 0.6 ppm of split at `r` = 0.008, whatever the gain (the closed-form
+//! gain is within `O(δ²)` of the minimizer: minimizing moves the split by ~1e-5 ppm). For
+//! `δ_in`, `δ_out` of opposite signs the product turns negative near the crossing, `Δ`
+//! reaches zero and the pair locks (split 0) — but then the two in-phase zero-rate terms of
+//! the matched device, the drive force's leak into the sense mode `∝ δ_in / c_s` and the
+//! readout's leak of the drive motion `∝ −δ_out / c_d`, add instead of cancelling: a
+//! zero-rate output of ~1000 deg/s at `r` = 0.008 against ~400 deg/s.
+//!
+//! The paper tunes by "iterative adjustment of the factor α" until "the sense-mode response
+//! is minimized" and matches the frequencies by the displacement feedback, so
+//! [`calibrate_quantized`] does what that interface does: it tries both grid neighbours of
+//! each closed-form `α`, takes for each pair the gain minimizing `Δ` (`γ* = −a₁/(2a₂)` of
+//! `Δ = a₂γ² + a₁γ + a₀`), and keeps the pair whose zero-rate sense admittance at the tuned
+//! drive frequency is smallest. The residual split of a quantized device is therefore the
+//! avoided-crossing gap; only a second actuator that nulls the quadrature coupling (the
+//! mode-matching servo's quadrature loop, [`closed_loop`](crate::closed_loop)) removes it.
+//! With exact coefficients the gain is the closed form above. For an N-DOF model the
+//! first-order gain is used (the 2×2 discriminant is the 2-DOF case).
+//!
+//! The gain found is the *effective* gain; the one applied is
+//! [`DeviceModel::applied_tuning_gain`] of it (the pickoff feedthrough scales the tuning by
+//! `1/(1 − ε)`, see [`device`](crate::device)).
 
 use crate::device::{DeviceModel, Setting};
 use crate::error::GyroError;
@@ -55,6 +92,8 @@ pub struct Calibration {
     /// Residual quadrature coupling after calibration: `s_outᵀ K_g u_in / k_ref` with unit
     /// virtual electrodes (dimensionless).
     pub residual_coupling: f64,
+    /// The closed-form `(α_in, α_out)` before rounding to the coefficient grid.
+    pub alpha_exact: [f64; 2],
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -146,51 +185,134 @@ pub fn calibrate(model: &DeviceModel) -> Result<Calibration, GyroError> {
     calibrate_quantized(model, 0.0)
 }
 
-/// As [`calibrate`], with `α_in`, `α_out` rounded to multiples of `alpha_resolution`
-/// (`0` = exact) before the tuning gain is computed for them.
+/// As [`calibrate`], with `α_in`, `α_out` on the grid of step `alpha_resolution` (`0` =
+/// exact) as the interface sets them ("Quantized coefficients" in the module docs).
 pub fn calibrate_quantized(
     model: &DeviceModel,
     alpha_resolution: f64,
 ) -> Result<Calibration, GyroError> {
-    GyroError::check_non_negative("alpha_resolution", alpha_resolution)?;
-    let modes = Modes::new(model.mass(), model.stiffness())?;
-    let (mut d, mut s) = gyroscopic_pair(model, &modes)?;
+    calibrate_with(model, alpha_resolution, |g| g)
+}
+
+/// The grid neighbours `(below, above)` of `alpha` on the grid of step `resolution` (both
+/// `alpha` itself when it lies on the grid or the resolution is 0).
+pub fn grid_neighbours(alpha: f64, resolution: f64) -> [f64; 2] {
+    if resolution > 0.0 {
+        let lo = (alpha / resolution).floor() * resolution;
+        let hi = (alpha / resolution).ceil() * resolution;
+        [lo, hi]
+    } else {
+        [alpha, alpha]
+    }
+}
+
+/// Closed-form coefficients `(α_in, α_out)` and the gyroscopic pair `(drive, sense)`.
+type Alignment = ((f64, f64), (usize, usize));
+
+/// The closed-form `(α_in, α_out)` and the gyroscopic pair `(drive, sense)` of a device.
+fn exact_alignment(model: &DeviceModel, modes: &Modes) -> Result<Alignment, GyroError> {
+    let (mut d, mut s) = gyroscopic_pair(model, modes)?;
     let shapes = modes.shapes();
-    let mut alphas = None;
     for _ in 0..2 {
         let phi_d = column(shapes, d);
         let phi_s = column(shapes, s);
         let a_in = model.drive_pair().alpha_orthogonal_to(&phi_s);
         let a_out = model.sense_pair().alpha_orthogonal_to(&phi_d);
         if let (Some(a_in), Some(a_out)) = (a_in, a_out) {
-            alphas = Some((a_in, a_out));
-            break;
+            return Ok(((a_in, a_out), (d, s)));
         }
         std::mem::swap(&mut d, &mut s);
     }
-    let (alpha_in, alpha_out) = alphas.ok_or(GyroError::Unreachable { pair: "drive" })?;
-    let (alpha_in, alpha_out) = (
-        quantize(alpha_in, alpha_resolution),
-        quantize(alpha_out, alpha_resolution),
-    );
-    let phi_d = column(shapes, d);
-    let u_in = model.drive_pair().virtual_electrode(alpha_in);
-    let u_out = model.pickoff_pair().virtual_electrode(alpha_out);
+    Err(GyroError::Unreachable { pair: "drive" })
+}
+
+/// The effective tuning gain (relative to `k_ref`) that minimizes the tuned split of the
+/// 2-DOF stiffness for the virtual electrodes `u_in`, `u_out` (module docs), or `None` when
+/// the discriminant is not a proper quadratic (then the first-order gain stands).
+fn split_minimizing_gain(k: MatRef<'_, f64>, k_ref: f64, u: &[f64], w: &[f64]) -> Option<f64> {
+    // In units of k_ref: γ = g k_ref.
+    let p0 = 0.5 * (k[(0, 0)] - k[(1, 1)]) / k_ref;
+    let p1 = 0.5 * (u[0] * w[0] - u[1] * w[1]);
+    let (k12, k21) = (k[(0, 1)] / k_ref, k[(1, 0)] / k_ref);
+    let a2 = p1 * p1 + u[0] * u[1] * w[0] * w[1];
+    let a1 = -2.0 * p0 * p1 - (k12 * u[1] * w[0] + k21 * u[0] * w[1]);
+    (a2 > 0.0 && a2.is_finite() && a1.is_finite()).then(|| -a1 / (2.0 * a2))
+}
+
+/// As [`calibrate_quantized`], with `applied` mapping the wanted tuning gain to the one the
+/// interface applies (its own step and range; the identity for an exact gain).
+pub fn calibrate_with(
+    model: &DeviceModel,
+    alpha_resolution: f64,
+    applied: impl Fn(f64) -> f64,
+) -> Result<Calibration, GyroError> {
+    GyroError::check_non_negative("alpha_resolution", alpha_resolution)?;
+    let modes = Modes::new(model.mass(), model.stiffness())?;
+    let ((a_in, a_out), (d, s)) = exact_alignment(model, &modes)?;
+    let phi_d = column(modes.shapes(), d);
     let lam = modes.eigenvalues();
-    let gain_den = model.k_ref() * dot(&phi_d, &u_in) * dot(&phi_d, &u_out);
-    if gain_den == 0.0 || !gain_den.is_finite() {
-        return Err(GyroError::Unreachable { pair: "pickoff" });
+    let n = model.dim();
+    let mut best: Option<(f64, Calibration)> = None;
+    let ins = grid_neighbours(a_in, alpha_resolution);
+    let outs = grid_neighbours(a_out, alpha_resolution);
+    for (i, &alpha_in) in ins.iter().enumerate() {
+        for (j, &alpha_out) in outs.iter().enumerate() {
+            // Equal neighbours (exact α or α on the grid): one candidate.
+            if (i == 1 && ins[0] == ins[1]) || (j == 1 && outs[0] == outs[1]) {
+                continue;
+            }
+            let u_in = model.drive_pair().virtual_electrode(alpha_in);
+            let u_out = model.pickoff_pair().virtual_electrode(alpha_out);
+            let gain_den = model.k_ref() * dot(&phi_d, &u_in) * dot(&phi_d, &u_out);
+            if gain_den == 0.0 || !gain_den.is_finite() {
+                continue;
+            }
+            let first_order = (lam[d] - lam[s]) / gain_den;
+            let effective = if n == 2 && alpha_resolution > 0.0 {
+                split_minimizing_gain(model.stiffness(), model.k_ref(), &u_in, &u_out)
+                    .unwrap_or(first_order)
+            } else {
+                first_order
+            };
+            let setting = Setting {
+                alpha_in,
+                alpha_out,
+                tuning_gain: applied(model.applied_tuning_gain(effective)),
+            };
+            let cal = calibration_at(model, &modes, (d, s), setting, [a_in, a_out])?;
+            let zro = zero_rate_admittance(model, &setting, cal.tuned_hz[0])?;
+            if best.as_ref().is_none_or(|(bz, _)| zro < *bz) {
+                best = Some((zro, cal));
+            }
+        }
     }
-    let tuning_gain = (lam[d] - lam[s]) / gain_den;
-    let setting = Setting {
-        alpha_in,
-        alpha_out,
-        tuning_gain,
-    };
+    best.map(|b| b.1)
+        .ok_or(GyroError::Unreachable { pair: "pickoff" })
+}
+
+/// `|Y_s|`, the zero-rate sense admittance at `f_hz` (A/V): what the interface minimizes.
+fn zero_rate_admittance(model: &DeviceModel, s: &Setting, f_hz: f64) -> Result<f64, GyroError> {
+    let r = model.resonator(s)?;
+    Ok(r.response(2.0 * std::f64::consts::PI * f_hz, 0.0)?
+        .sense
+        .norm())
+}
+
+/// The [`Calibration`] of `setting` on a device whose modes are `modes` and whose
+/// gyroscopic pair is `(drive, sense)`: the fabricated and tuned frequencies of the pair and
+/// the residual coupling at that setting; `alpha_exact` the closed-form coefficients.
+pub fn calibration_at(
+    model: &DeviceModel,
+    modes: &Modes,
+    (d, s): (usize, usize),
+    setting: Setting,
+    alpha_exact: [f64; 2],
+) -> Result<Calibration, GyroError> {
+    let u_in = model.drive_pair().virtual_electrode(setting.alpha_in);
     let fabricated = modes.omega()?;
     let k_tuned = model.tuned_stiffness(&setting);
     let tuned = natural_frequencies(model.mass(), k_tuned.as_ref())?;
-    let s_out = model.sense_pair().virtual_electrode(alpha_out);
+    let s_out = model.sense_pair().virtual_electrode(setting.alpha_out);
     let n = model.dim();
     let mut ku = vec![0.0; n];
     for i in 0..n {
@@ -219,6 +341,7 @@ pub fn calibrate_quantized(
         fabricated_hz: [fabricated[d] * to_hz, fabricated[s] * to_hz],
         tuned_hz: [td * to_hz, ts * to_hz],
         residual_coupling: dot(&s_out, &ku) / model.k_ref(),
+        alpha_exact,
     })
 }
 
@@ -246,7 +369,14 @@ mod tests {
         // g = (ω₁² − ω₂²)/ω₀² = −2ρ with ρ = s sqrt(1 − s²/4).
         let s: f64 = 107e-6;
         let rho = s * (1.0 - 0.25 * s * s).sqrt();
-        assert!((cal.setting.tuning_gain + 2.0 * rho).abs() < 1e-9 * rho);
+        // The gain that acts is −2ρ; the one applied is corrected for the pickoff
+        // feedthrough's 1/(1 − ε) (device docs, "Feedthrough").
+        let effective = model.effective_tuning_gain(cal.setting.tuning_gain);
+        assert!((effective + 2.0 * rho).abs() < 1e-9 * rho, "{effective}");
+        let ideal = Gyroscope::new(DeviceParams::ideal()).unwrap();
+        let cal0 = calibrate(&ideal.model_at_reference().unwrap()).unwrap();
+        assert!((cal0.setting.tuning_gain + 2.0 * rho).abs() < 1e-9 * rho);
+        assert!(cal.setting.tuning_gain != cal0.setting.tuning_gain);
         let f0 = g.params().f0;
         let split_after = (cal.tuned_hz[1] - cal.tuned_hz[0]).abs() / f0 * 1e6;
         assert!(split_after < 1e-3, "split after tuning {split_after} ppm");

@@ -5,15 +5,18 @@
 //! ```text
 //! q' = v
 //! v' = M⁻¹ (b_d V(t) − (C + Ω(t) G) v − K q)
-//! i_d = c_d · v,   i_s = c_s · v
+//! i_d = (c_d · v + C_fp V'(t)) / (1 − ε),   i_s = c_s · v + C_fs (V'(t) + k_fb c_d · v) / (1 − ε)
 //! ```
+//!
+//! with the feedthrough terms of the resonator (see [`device`](crate::device),
+//! "Feedthrough"; all zero without port couplings).
 //!
 //! `M⁻¹` is applied once at construction (Cholesky of `M`), so the right-hand side is a few
 //! fixed-size (`N × N`, nalgebra) products: the 3.15 MHz carrier needs millions of them.
 //! The eigenmode coefficients, tuning gain and temperature enter through the
 //! [`Resonator`] the model is built from.
 
-use crate::device::Resonator;
+use crate::device::{Feedthrough, Resonator};
 use crate::error::GyroError;
 use faer::{MatMut, Side};
 use nalgebra::{SMatrix, SVector};
@@ -28,6 +31,7 @@ pub struct CarrierOde<const N: usize, R> {
     minv_b: SVector<f64, N>,
     pickoff: SVector<f64, N>,
     sense: SVector<f64, N>,
+    feedthrough: Feedthrough,
     /// Drive amplitude `V_d` (V).
     pub drive_voltage: f64,
     /// Drive frequency `ω` (rad/s).
@@ -85,6 +89,7 @@ impl<const N: usize, R: Fn(f64) -> f64> CarrierOde<N, R> {
             minv_b: SVector::from_fn(|i, _| b[(i, 0)]),
             pickoff: SVector::from_fn(|i, _| res.pickoff[i]),
             sense: SVector::from_fn(|i, _| res.sense[i]),
+            feedthrough: res.feedthrough,
             drive_voltage,
             omega,
             phase: 0.0,
@@ -98,10 +103,15 @@ impl<const N: usize, R: Fn(f64) -> f64> CarrierOde<N, R> {
         self.drive_voltage * (self.omega * t + self.phase).cos()
     }
 
-    /// `(i_d, i_s)` (A) for a state `y = (q, v)`.
-    pub fn currents(&self, y: &[f64]) -> (f64, f64) {
+    /// `(i_d, i_s)` (A) for a state `y = (q, v)` at `t`, feedthrough included.
+    pub fn currents(&self, t: f64, y: &[f64]) -> (f64, f64) {
         let v = SVector::<f64, N>::from_fn(|i, _| y[N + i]);
-        (self.pickoff.dot(&v), self.sense.dot(&v))
+        let ft = &self.feedthrough;
+        let dv = -self.drive_voltage * self.omega * (self.omega * t + self.phase).sin();
+        let cd_v = self.pickoff.dot(&v);
+        let id = (cd_v + ft.pickoff * dv) * ft.loop_gain;
+        let is = self.sense.dot(&v) + ft.sense * (dv + ft.feedback * cd_v) * ft.loop_gain;
+        (id, is)
     }
 }
 

@@ -19,6 +19,43 @@
 //! the virtual electrodes on an eigenmode it moves exactly that mode's `ω²` by `−g k_ref/m`.
 //! `k_ref = m (2π f₀)²` at the reference temperature: the feedback is electronic and does not
 //! follow the TCF.
+//!
+//! # Feedthrough ([`Ports`])
+//! The drive pair carries the voltage `V_D = V_d cos φ + V_fb` (NCO drive plus tuning
+//! feedback). Through the parasitic capacitances `C_fp` (to the pickoff input) and `C_fs` (to
+//! the sense input) the virtual-ground amplifiers read `C dV_D/dt` beside the motional
+//! currents:
+//!
+//! ```text
+//! i_d = η_d u_out · q' + C_fp V_D',    i_s = η_s s_out · q' + C_fs V_D' .
+//! ```
+//!
+//! The tuning integrator integrates the pickoff current it reads, `w' = i_d`, so with
+//! `V_fb = k_fb w`, `k_fb = g k_ref / η_d²`, the loop closes through `C_fp`:
+//! `w = (η_d u_out · q + C_fp V_d cos φ) / (1 − ε)`, `ε = C_fp k_fb`. The force on the modes is
+//! then that of the drive `η_d u_in V_d/(1 − ε)` and of the stiffness
+//! `−(g/(1 − ε)) k_ref u_in u_outᵀ`: the feedthrough scales the drive and the tuning gain by
+//! `1/(1 − ε)` (`ε` ≈ −3e-4 for the default 10 fF at the matching gain), and the currents
+//! become, as phasors of a response `X` to a drive phasor `V`,
+//!
+//! ```text
+//! I_d = jω (c_d · X + C_fp V) / (1 − ε),    I_s = jω c_s · X + jω C_fs (V + k_fb c_d · X) / (1 − ε)
+//! ```
+//!
+//! (`c_d = η_d u_out`, `c_s = η_s s_out`). At the drive resonance the motional currents are in
+//! phase with `V`: `jω C_fs V` is a zero-rate output in quadrature with the Coriolis current,
+//! `jω C_fs k_fb c_d·X` (the feedthrough of the displacement feedback, in phase with the drive
+//! velocity) one in phase with it. The static capacitance `C₀` carries no current into a
+//! virtual ground; it enters only the 50 Ω transmission ([`transmission`](crate::transmission)).
+//!
+//! # Servo pilot
+//! [`DeviceModel::resonator_with_pilot`] adds the pilot of the mode-matching servo
+//! ([`closed_loop`](crate::closed_loop)): the same displacement signal `w`, scaled by
+//! `p k_ref / η_d²`, applied through the drive pair along `v_p`, the direction of the pair's
+//! plane orthogonal to `u_in`; its stiffness is `−(p/(1 − ε)) k_ref v_p u_outᵀ`, a quadrature
+//! force on the sense mode that leaves both natural frequencies alone when `u_in`, `u_out` lie
+//! on the drive mode (the stiffness stays triangular in the modal frame). The pilot's own
+//! feedthrough is not modelled (a second, ~1e-4 times smaller signal on its own DAC).
 
 use crate::electrodes::ElectrodePair;
 use crate::error::{GyroError, Rule};
@@ -57,7 +94,55 @@ impl Setting {
     }
 }
 
-/// N-DOF device: structural matrices, transduction, electrode pairs.
+/// The ports' electrical couplings beside the motional branch (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Ports {
+    /// Static capacitance `C₀` of one electrode pair (F).
+    pub static_capacitance: f64,
+    /// Drive-to-sense feedthrough `C_fs` (F).
+    pub feedthrough_sense: f64,
+    /// Drive-to-pickoff feedthrough `C_fp` (F).
+    pub feedthrough_pickoff: f64,
+}
+
+impl Ports {
+    /// Check the capacitances (finite, `>= 0`).
+    pub fn validate(&self) -> Result<(), GyroError> {
+        for (name, v) in [
+            ("static_capacitance", self.static_capacitance),
+            ("feedthrough_sense", self.feedthrough_sense),
+            ("feedthrough_pickoff", self.feedthrough_pickoff),
+        ] {
+            GyroError::check_non_negative(name, v)?;
+        }
+        Ok(())
+    }
+}
+
+/// The feedthrough terms of the currents at one tuning gain (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feedthrough {
+    /// `C_fs` (F).
+    pub sense: f64,
+    /// `C_fp` (F).
+    pub pickoff: f64,
+    /// `k_fb = g k_ref / η_d²` (V per coulomb of integrated pickoff current).
+    pub feedback: f64,
+    /// `1 / (1 − ε)`, `ε = C_fp k_fb`.
+    pub loop_gain: f64,
+}
+
+impl Feedthrough {
+    /// No feedthrough (the motional currents only).
+    pub const NONE: Feedthrough = Feedthrough {
+        sense: 0.0,
+        pickoff: 0.0,
+        feedback: 0.0,
+        loop_gain: 1.0,
+    };
+}
+
+/// N-DOF device: structural matrices, transduction, electrode pairs, port couplings.
 #[derive(Debug, Clone)]
 pub struct DeviceModel {
     mass: Mat<f64>,
@@ -70,6 +155,7 @@ pub struct DeviceModel {
     drive: ElectrodePair,
     pickoff: ElectrodePair,
     sense: ElectrodePair,
+    ports: Ports,
 }
 
 /// The parts of a [`DeviceModel`], for [`DeviceModel::new`].
@@ -166,7 +252,57 @@ impl DeviceModel {
             drive: parts.drive,
             pickoff: parts.pickoff,
             sense: parts.sense,
+            ports: Ports::default(),
         })
+    }
+
+    /// The same device with the port couplings `ports` (checked; none by default).
+    pub fn with_ports(mut self, ports: Ports) -> Result<Self, GyroError> {
+        ports.validate()?;
+        self.ports = ports;
+        Ok(self)
+    }
+
+    /// The port couplings.
+    pub fn ports(&self) -> &Ports {
+        &self.ports
+    }
+
+    /// The feedthrough terms at tuning gain `g`; an error when the tuning loop closed through
+    /// `C_fp` has no positive return difference (`1 − ε ≤ 0`).
+    pub fn feedthrough(&self, tuning_gain: f64) -> Result<Feedthrough, GyroError> {
+        let k_fb = tuning_gain * self.k_ref / (self.eta_d * self.eta_d);
+        let one_minus = 1.0 - self.ports.feedthrough_pickoff * k_fb;
+        if !(one_minus > 0.0 && one_minus.is_finite()) {
+            return Err(GyroError::Inconsistent {
+                name: "tuning_gain",
+                value: tuning_gain,
+                other: "feedthrough_pickoff",
+                other_value: self.ports.feedthrough_pickoff,
+                rule: Rule::FeedbackLoopStable,
+            });
+        }
+        Ok(Feedthrough {
+            sense: self.ports.feedthrough_sense,
+            pickoff: self.ports.feedthrough_pickoff,
+            feedback: k_fb,
+            loop_gain: 1.0 / one_minus,
+        })
+    }
+
+    /// The stiffness the applied tuning gain `g` acts with: `g / (1 − ε)` (`g` itself without
+    /// pickoff feedthrough).
+    pub fn effective_tuning_gain(&self, tuning_gain: f64) -> f64 {
+        let k_fb = tuning_gain * self.k_ref / (self.eta_d * self.eta_d);
+        tuning_gain / (1.0 - self.ports.feedthrough_pickoff * k_fb)
+    }
+
+    /// The tuning gain to apply for an effective gain `g_eff` (inverse of
+    /// [`effective_tuning_gain`](Self::effective_tuning_gain)): `g_eff / (1 + g_eff κ)`,
+    /// `κ = C_fp k_ref / η_d²`.
+    pub fn applied_tuning_gain(&self, effective: f64) -> f64 {
+        let kappa = self.ports.feedthrough_pickoff * self.k_ref / (self.eta_d * self.eta_d);
+        effective / (1.0 + effective * kappa)
     }
 
     /// Number of degrees of freedom.
@@ -214,29 +350,55 @@ impl DeviceModel {
         &self.sense
     }
 
-    /// The tuned stiffness `K − g k_ref u_in u_outᵀ` for a setting.
+    /// The tuned stiffness `K − g_eff k_ref u_in u_outᵀ` for a setting (`g_eff` the
+    /// [effective](Self::effective_tuning_gain) gain).
     pub fn tuned_stiffness(&self, s: &Setting) -> Mat<f64> {
         let u_in = self.drive.virtual_electrode(s.alpha_in);
         let u_out = self.pickoff.virtual_electrode(s.alpha_out);
-        let g = s.tuning_gain * self.k_ref;
+        let g = self.effective_tuning_gain(s.tuning_gain) * self.k_ref;
         let n = self.dim();
         Mat::from_fn(n, n, |i, j| self.stiffness[(i, j)] - g * u_in[i] * u_out[j])
     }
 
     /// The linear system for a setting.
     pub fn resonator(&self, s: &Setting) -> Result<Resonator, GyroError> {
+        self.resonator_with_pilot(s, 0.0)
+    }
+
+    /// The linear system for a setting with the servo's pilot of gain `pilot` (relative to
+    /// `k_ref`, see the module docs).
+    pub fn resonator_with_pilot(&self, s: &Setting, pilot: f64) -> Result<Resonator, GyroError> {
         s.validate()?;
+        GyroError::check_finite("pilot", pilot)?;
+        let ft = self.feedthrough(s.tuning_gain)?;
         let u_in = self.drive.virtual_electrode(s.alpha_in);
         let u_out = self.pickoff.virtual_electrode(s.alpha_out);
         let s_out = self.sense.virtual_electrode(s.alpha_out);
+        let v_p = self.drive.orthogonal_in_plane(&u_in);
+        let mut stiffness = self.tuned_stiffness(s);
+        let n = self.dim();
+        let p = pilot * self.k_ref * ft.loop_gain;
+        if p != 0.0 {
+            for j in 0..n {
+                for i in 0..n {
+                    stiffness[(i, j)] -= p * v_p[i] * u_out[j];
+                }
+            }
+        }
+        // The pilot's displacement signal carries C_fp V_d too (w's feedthrough part).
+        let k_p = pilot * self.k_ref / (self.eta_d * self.eta_d);
+        let drive_p = k_p * ft.pickoff;
         Ok(Resonator {
             mass: self.mass.clone(),
             damping: self.damping.clone(),
             coriolis: self.coriolis.clone(),
-            stiffness: self.tuned_stiffness(s),
-            drive: u_in.iter().map(|x| self.eta_d * x).collect(),
+            stiffness,
+            drive: (0..n)
+                .map(|i| self.eta_d * (u_in[i] + drive_p * v_p[i]) * ft.loop_gain)
+                .collect(),
             pickoff: u_out.iter().map(|x| self.eta_d * x).collect(),
             sense: s_out.iter().map(|x| self.eta_s * x).collect(),
+            feedthrough: ft,
         })
     }
 }
@@ -259,6 +421,8 @@ pub struct Resonator {
     pub pickoff: Vec<f64>,
     /// Sense current per velocity `c_s` (A s/m).
     pub sense: Vec<f64>,
+    /// The feedthrough terms of the currents (see the module docs).
+    pub feedthrough: Feedthrough,
 }
 
 impl Resonator {
@@ -306,10 +470,12 @@ impl Gyroscope {
         &self.params
     }
 
-    /// Check a die temperature (K): finite, positive, and keeping the frequencies positive.
+    /// Check a die temperature (K): finite, positive, and keeping every mode's frequency and
+    /// Q positive.
     pub fn check_temperature(&self, t_kelvin: f64) -> Result<(), GyroError> {
         GyroError::check_positive("temperature", t_kelvin)?;
-        if self.params.frequency_factor(t_kelvin) <= 0.0 {
+        let positive = self.params.smallest_factor(t_kelvin) > 0.0;
+        if !positive {
             return Err(GyroError::Inconsistent {
                 name: "temperature",
                 value: t_kelvin,
@@ -344,7 +510,7 @@ impl Gyroscope {
         let gc = 2.0 * m * p.angular_gain;
         Ok(Eq2 {
             m,
-            c: [[d.c - d.dc, d.c12], [d.c12, d.c + d.dc]],
+            c: d.damping_matrix(p.misalignment_deg + p.damping_axis_offset_deg),
             g: [[0.0, -gc], [gc, 0.0]],
             k: [[d.k - dk, k12], [k12, d.k + dk]],
             k_ref: m * omega_ref * omega_ref,
@@ -369,7 +535,18 @@ impl Gyroscope {
             drive,
             pickoff,
             sense,
-        })
+        })?
+        .with_ports(self.ports())
+    }
+
+    /// The port couplings of the parameters.
+    pub fn ports(&self) -> Ports {
+        let p = &self.params;
+        Ports {
+            static_capacitance: p.static_capacitance,
+            feedthrough_sense: p.feedthrough_sense,
+            feedthrough_pickoff: p.feedthrough_pickoff,
+        }
     }
 
     /// The model at the reference temperature.
@@ -402,7 +579,8 @@ mod tests {
 
     #[test]
     fn positive_tuning_gain_softens_along_the_virtual_electrode() {
-        let g = Gyroscope::new(DeviceParams::default()).unwrap();
+        // Without pickoff feedthrough the applied gain is the one that acts.
+        let g = Gyroscope::new(DeviceParams::ideal()).unwrap();
         let dm = g.model(T_REF).unwrap();
         let s = Setting {
             tuning_gain: 1e-4,

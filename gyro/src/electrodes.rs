@@ -125,6 +125,22 @@ impl ElectrodePair {
         u
     }
 
+    /// The unit vector of the pair's plane orthogonal to `u` (a vector of that plane), on
+    /// the side of `e_b` (Gram–Schmidt of `e_b` against `u`; of `e_a` when `e_b ∥ u`).
+    pub fn orthogonal_in_plane(&self, u: &[f64]) -> Vec<f64> {
+        let uu = dot(u, u).max(f64::MIN_POSITIVE);
+        let reject = |e: &[f64]| -> Vec<f64> {
+            let k = dot(e, u) / uu;
+            e.iter().zip(u).map(|(x, y)| x - k * y).collect()
+        };
+        let mut v = reject(&self.b);
+        if dot(&v, &v) < 1e-24 {
+            v = reject(&self.a);
+        }
+        let n = dot(&v, &v).sqrt();
+        v.iter().map(|x| x / n).collect()
+    }
+
     /// The `α` for which `u(α) · v = 0`, if one exists.
     ///
     /// `u(α)·v ∝ α (e_a·v) + (1 − α)(e_b·v)` is linear in `α`; it has one root unless
@@ -147,6 +163,20 @@ pub fn planar_virtual(theta_deg: f64, alpha: f64) -> [f64; 2] {
     let (sb, cb) = theta_deg.to_radians().sin_cos();
     let n = (2.0 * alpha * (alpha - 1.0) * (1.0 - cb) + 1.0).sqrt();
     [(alpha + (1.0 - alpha) * cb) / n, (1.0 - alpha) * sb / n]
+}
+
+/// [`ElectrodePair::orthogonal_in_plane`] of the planar pair without allocation: `u` rotated
+/// by +90° when `e_b` lies on that side of it (always for `θ = 90°` and `α` in `(0, 1]`), by
+/// −90° otherwise.
+pub fn planar_orthogonal(theta_deg: f64, u: [f64; 2]) -> [f64; 2] {
+    let (sb, cb) = theta_deg.to_radians().sin_cos();
+    let v = [-u[1], u[0]];
+    let side = v[0] * cb + v[1] * sb;
+    if side > 0.0 || (side == 0.0 && v[0] > 0.0) {
+        v
+    } else {
+        [u[1], -u[0]]
+    }
 }
 
 /// The sense direction of a pickoff direction `u`: `u` rotated by −90° in the modal plane,
@@ -207,6 +237,23 @@ mod tests {
                 for i in 0..2 {
                     assert!((u[i] - v[i]).abs() < 1e-15 && (w[i] - sd[i]).abs() < 1e-15);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn orthogonal_direction_is_unit_in_plane_and_matches_planar() {
+        for theta in [30.0, 90.0, 150.0] {
+            let p = ElectrodePair::planar(theta, 0.0).unwrap();
+            for alpha in [-1.0, 0.0, 0.2, 0.85, 1.0, 3.0] {
+                let u = p.virtual_electrode(alpha);
+                let v = p.orthogonal_in_plane(&u);
+                assert!(dot(&u, &v).abs() < 1e-15 && (dot(&v, &v) - 1.0).abs() < 1e-15);
+                let w = planar_orthogonal(theta, [u[0], u[1]]);
+                assert!(
+                    (w[0] - v[0]).abs() < 1e-15 && (w[1] - v[1]).abs() < 1e-15,
+                    "θ={theta} α={alpha}"
+                );
             }
         }
     }

@@ -144,8 +144,12 @@ pub(crate) mod idx {
     pub const Z: usize = 8;
     /// NCO phase deviation `ψ` within the step (rad).
     pub const PSI: usize = 9;
+    /// Integrals over the current communication step of the filtered sense channel,
+    /// `∫ I_s dτ` at `INT`, `∫ Q_s dτ` at `INT + 1` (reset at every communication point):
+    /// the exact step means of the rate and quadrature estimates.
+    pub const INT: usize = 10;
     /// First mechanical state.
-    pub const MECH: usize = 10;
+    pub const MECH: usize = 12;
 }
 
 /// The electronics constants inside one step.
@@ -179,7 +183,7 @@ impl Loop {
     }
 
     /// Electronics derivatives for the demodulator inputs `u = [I_d, Q_d, I_s, Q_s]`
-    /// (before filtering), writing filter, PI and phase derivatives; `θ` is that of `y`
+    /// (before filtering), writing filter, PI, phase and step-integral derivatives; `θ` is that of `y`
     /// ([`theta`](Self::theta)), computed once by the caller. The phase derivative is
     /// `ψ' = ω − ω_c = K_p θ + z`, formed without `ω_c`.
     #[inline(always)]
@@ -200,6 +204,9 @@ impl Loop {
         let (gain, offset) = ([self.gains.ki, self.gains.kp], [0.0, y[idx::Z]]);
         let zpsi: [f64; 2] = std::array::from_fn(|c| gain[c] * theta + offset[c]);
         dydt[idx::Z..idx::Z + 2].copy_from_slice(&zpsi);
+        // The step integrals of the filtered sense pair.
+        dydt[idx::INT] = y[idx::SENSE];
+        dydt[idx::INT + 1] = y[idx::SENSE + 1];
     }
 
     /// Rotate a sense phasor by `e^{−jφ_s}`.

@@ -104,10 +104,14 @@ pub enum Rule {
     BrownianDamping,
     /// `lpf_cutoff_hz ≤ 0.05 f0`: the demodulators separate baseband from the `2 f0` products.
     CutoffBelowCarrier,
-    /// `1 + tcf (T − T_ref) > 0`: the natural frequency stays positive at the temperature.
+    /// Each mode's frequency factor `1 + a_i ΔT + b_i ΔT²` and the Q factor `1 + κ_Q ΔT`
+    /// stay positive at the temperature.
     FrequencyPositive,
     /// Quantized eigenmode coefficients (`alpha_resolution > 0`) cannot vary within a step.
     QuantizedCoefficientsHeld,
+    /// The tuning loop closed through the pickoff feedthrough keeps a positive return
+    /// difference, `1 − C_fp g k_ref / η_d² > 0`.
+    FeedbackLoopStable,
 }
 
 impl fmt::Display for Rule {
@@ -124,12 +128,17 @@ impl fmt::Display for Rule {
                 "the cutoff must be below 5 % of f0 to filter the 2 f0 demodulation products"
             }
             Rule::FrequencyPositive => {
-                "drive the natural frequency to zero (1 + tcf_ppm_per_K 1e-6 (T - 300 K) must \
-                 be > 0)"
+                "drive a natural frequency or a quality factor to zero (each mode's \
+                 1 + a_i (T - 300 K) + b_i (T - 300 K)^2 and 1 + q_tc_ppm_per_K 1e-6 (T - 300 K) \
+                 must be > 0)"
             }
             Rule::QuantizedCoefficientsHeld => {
                 "quantized coefficients cannot be interpolated within a step; set alpha \
                  derivatives to 0"
+            }
+            Rule::FeedbackLoopStable => {
+                "close the tuning loop through the pickoff feedthrough with a non-positive \
+                 return difference (1 - feedthrough_pickoff g k_ref / eta_d^2 must be > 0)"
             }
         })
     }

@@ -8,7 +8,10 @@
 //! D(ω, Ω) X = b_d V̂,    D(ω, Ω) = K − ω² M + jω (C + Ω G)
 //! ```
 //!
-//! and the currents per volt are `Y_d = jω c_d·X`, `Y_s = jω c_s·X` (admittances, A/V).
+//! and the currents per volt are `Y_d = jω c_d·X`, `Y_s = jω c_s·X` (admittances, A/V),
+//! plus the feedthrough terms of [`device`](crate::device) ("Feedthrough"):
+//! `Y_d = jω (c_d·X + C_fp)/(1 − ε)`, `Y_s = jω c_s·X + jω C_fs (1 + k_fb c_d·X)/(1 − ε)`
+//! (`b_d` then already carries the `1/(1 − ε)`).
 //! Demodulating a current phasor `S` against the drive with the phase shift `φ` gives the
 //! in-phase and quadrature components `I + jQ = S e^{−jφ}`.
 //!
@@ -107,14 +110,25 @@ impl Resonator {
     pub fn response(&self, omega: f64, rate: f64) -> Result<PortResponse, GyroError> {
         let f: Vec<c64> = self.drive.iter().map(|&b| c64::new(b, 0.0)).collect();
         let x = self.solve(omega, rate, &f)?;
-        let jw = c64::new(0.0, omega);
-        let pickoff = jw * dot_c(&self.pickoff, &x);
-        let sense = jw * dot_c(&self.sense, &x);
+        let (pickoff, sense) = self.currents(omega, &x, 1.0);
         Ok(PortResponse {
             displacement: x,
             pickoff,
             sense,
         })
+    }
+
+    /// The pickoff and sense current phasors of a displacement phasor `x` at `ω` with the
+    /// drive voltage phasor `v` (real here: the drive's phase reference), feedthrough included
+    /// (module docs).
+    pub fn currents(&self, omega: f64, x: &[c64], v: f64) -> (c64, c64) {
+        let jw = c64::new(0.0, omega);
+        let ft = &self.feedthrough;
+        let cd_x = dot_c(&self.pickoff, x);
+        let pickoff = jw * (cd_x + c64::new(ft.pickoff * v, 0.0)) * ft.loop_gain;
+        let fb = (cd_x * ft.feedback + c64::new(v, 0.0)) * (ft.sense * ft.loop_gain);
+        let sense = jw * (dot_c(&self.sense, x) + fb);
+        (pickoff, sense)
     }
 
     /// The drive resonance next to `omega_guess`: the root of `Im Y_d(ω) = 0` with
@@ -206,9 +220,10 @@ impl Resonator {
                 gx * c64::new(0.0, -0.5 * omega)
             })
             .collect();
+        // No drive at the sidebands: the sense current of the sideband motion only.
         let side = |w: f64| -> Result<c64, GyroError> {
             let x = self.solve(w, 0.0, &f)?;
-            Ok(c64::new(0.0, w) * dot_c(&self.sense, &x))
+            Ok(self.currents(w, &x, 0.0).1)
         };
         let s_plus = side(omega + omega_m)?;
         let s_minus = side(omega - omega_m)?;

@@ -1,11 +1,13 @@
 //! Byte-level helpers of the saved gyro state format (`Gyro::serialize`; little-endian, no
 //! pointers).
 //!
-//! # Format (version 3: version 2 with the filter states in channel-pair order, see
-//! `electronics::idx`; version 2 added the noise configuration and generator state)
+//! # Format (version 4: version 3 with the device's temperature curves, Q difference,
+//! damping axis and port capacitances, the step means and the step integrals of the state;
+//! version 3: the filter states in channel-pair order, see `electronics::idx`; version 2
+//! added the noise configuration and generator state)
 //! ```text
 //! magic    8 bytes  "EGYROST\0"
-//! version  u32 LE   3
+//! version  u32 LE   4
 //! length   u64 LE   payload bytes
 //! payload  length bytes (fields in the order of `Gyro::serialize`; f64 as IEEE bits LE,
 //!          u64/u32 LE, bool and enum as one byte)
@@ -18,7 +20,7 @@
 use crate::error::{GyroError, StateFault};
 
 pub(crate) const MAGIC: [u8; 8] = *b"EGYROST\0";
-pub(crate) const VERSION: u32 = 3;
+pub(crate) const VERSION: u32 = 4;
 const HEADER: usize = 8 + 4 + 8;
 
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {

@@ -20,6 +20,21 @@ fn config(fidelity: Fidelity) -> GyroConfig {
     }
 }
 
+/// The zero-rate output `(rate, quadrature)` estimates of the frequency-domain operating
+/// point of a gyro's setting (rad/s): the feedthrough's share of the default device.
+fn predicted_zro(g: &Gyro) -> (f64, f64) {
+    let model = Gyroscope::new(g.config().device)
+        .unwrap()
+        .model(T_REF)
+        .unwrap();
+    let cal = calibrate(&model).unwrap();
+    let op = OperatingPoint::new(&model, g.calibration().setting, &cal).unwrap();
+    let cond = Conditions::default();
+    let (zi, zq) = op.zero_rate_output(&cond);
+    let sf = g.calibration().scale_factor;
+    (zi / sf, zq / sf)
+}
+
 fn best_setting() -> Setting {
     let model = Gyroscope::new(DeviceParams::default())
         .unwrap()
@@ -107,10 +122,16 @@ fn starts_locked_at_the_operating_point() {
     assert!((o.drive_frequency - cal.omega_lock / TAU).abs() < 1e-6);
     // Mode matched: split below 1 ppm of f0.
     assert!(o.frequency_split < 1e-6 * 3.15e6, "{}", o.frequency_split);
-    assert!(o.rate_estimate.abs() < 1e-9 && o.quadrature_estimate.abs() < 1e-9);
-    // Scale factor at the matched point: the analysis' 1.62 nA/(deg/s).
-    let sf = cal.scale_factor * DPS * 1e9;
-    assert!((sf - 1.6192).abs() < 1e-3, "{sf}");
+    // The zero-rate output is the feedthrough's, as the frequency domain predicts.
+    let (zi, zq) = predicted_zro(&g);
+    assert!((o.rate_estimate - zi).abs() < 1e-9 && (o.quadrature_estimate - zq).abs() < 1e-9);
+    // Scale factor at the matched point: the closed form with the sense mode's Q.
+    let sf = cal.scale_factor;
+    let closed = gyro::analysis::scale_factor_closed_form(
+        &Gyroscope::new(DeviceParams::default()).unwrap(),
+        &Conditions::default(),
+    );
+    assert!((sf / closed - 1.0).abs() < 1e-3, "{sf} vs {closed}");
 }
 
 #[test]
@@ -118,14 +139,17 @@ fn rate_step_time_constant_is_2q_over_w0() {
     let h = 2e-5;
     let omega = 100.0 * DPS;
     let g = Gyro::new(config(Fidelity::Envelope), Inputs::default()).unwrap();
+    let zro = g.outputs().rate_estimate;
     let out = run(g, h, 500, |t| if t > 0.0 { omega } else { 0.0 });
-    let tau0 = 2.0 * 6300.0 / (TAU * 3.15e6);
+    // The sense mode's time constant 2 Q_s / ω.
+    let q_s = DeviceParams::default().derived(T_REF).q_modes[1];
+    let tau0 = 2.0 * q_s / (TAU * 3.15e6);
     // The tail 1 − y/y∞ ∝ exp(−t/τ) once the filter (poles at ω_f/√2 = 4443 /s, 2.8× faster)
     // has settled; least-squares slope of its logarithm over 3τ…6τ.
     let (mut sx, mut sy, mut sxx, mut sxy, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for (t, o) in &out {
         if *t >= 3.0 * tau0 && *t <= 6.0 * tau0 {
-            let e = (1.0 - o.rate_estimate / omega).ln();
+            let e = (1.0 - (o.rate_estimate - zro) / omega).ln();
             sx += t;
             sy += e;
             sxx += t * t;
@@ -136,7 +160,7 @@ fn rate_step_time_constant_is_2q_over_w0() {
     let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
     let tau = -1.0 / slope;
     assert!((tau / tau0 - 1.0).abs() < 0.03, "tau {tau} vs {tau0}");
-    assert!((tau0 - 0.637e-3).abs() < 1e-6);
+    assert!((tau0 - 0.627e-3).abs() < 1e-6, "{tau0}");
 }
 
 /// Gain of the rate estimate for a sinusoidal rate at `f` (Hz), by a DFT over whole periods
@@ -185,13 +209,14 @@ fn rate_estimate_is_linear_from_1_to_1000_dps() {
     for dps in [1.0, 10.0, 100.0, 300.0, 1000.0] {
         // Calibrated at zero rate, then the rate applied as a step.
         let mut g = Gyro::new(config(Fidelity::Envelope), Inputs::default()).unwrap();
+        let zro = g.outputs().rate_estimate;
         g.set_inputs(Inputs {
             rate: dps * DPS,
             ..Inputs::default()
         })
         .unwrap();
         g.advance(15.0 * 0.637e-3).unwrap();
-        let est = g.outputs().rate_estimate / DPS;
+        let est = (g.outputs().rate_estimate - zro) / DPS;
         assert!((est / dps - 1.0).abs() < 5e-3, "{dps} deg/s read {est}");
     }
 }
@@ -199,7 +224,12 @@ fn rate_estimate_is_linear_from_1_to_1000_dps() {
 #[test]
 fn quadrature_estimate_zero_when_aligned_and_as_predicted_when_not() {
     let g = Gyro::new(config(Fidelity::Envelope), Inputs::default()).unwrap();
-    assert!(g.outputs().quadrature_estimate.abs() < 1e-9);
+    // Aligned: only the feedthrough's quadrature (module docs of `device`), as predicted.
+    let zq = predicted_zro(&g).1;
+    assert!((g.outputs().quadrature_estimate - zq).abs() < 1e-9 * zq.abs().max(1.0));
+    let c_fs = g.config().device.feedthrough_sense;
+    let expect = TAU * g.outputs().drive_frequency * c_fs * 0.09 / g.calibration().scale_factor;
+    assert!((zq / expect - 1.0).abs() < 0.02, "{zq} vs {expect}");
     // Misaligned (α = 1, no tuning): the steady quadrature equals the frequency-domain
     // zero-rate output over the scale factor.
     let mut c = config(Fidelity::Envelope);
@@ -257,13 +287,27 @@ fn tuning_moves_the_locked_drive_frequency_as_the_stiffness_predicts() {
         g.advance(60e-3).unwrap();
         let o = g.outputs();
         assert!(o.pll_locked);
-        // Positive g softens: ω_d² = ω₁² − g k_ref / m.
-        let expect = (w1 * w1 - gain * model.k_ref() / m).sqrt() / TAU;
+        // Positive g softens: ω_d² = ω₁² − g_eff k_ref / m, with the gain that acts
+        // through the pickoff feedthrough.
+        let ge = model.effective_tuning_gain(gain);
+        let expect = (w1 * w1 - ge * model.k_ref() / m).sqrt() / TAU;
+        // The PLL locks where the pickoff current, feedthrough included, is in phase with
+        // the drive: the frequency-domain resonance, which the feedthrough's
+        // ω C_fp V_d / (V_d / R_m) ≈ 2e-4 rad of phase moves by ≈ f/(2Q) · 2e-4 ≈ 0.05 Hz
+        // from the natural frequency.
+        let setting = Setting {
+            tuning_gain: gain,
+            ..g.applied()
+        };
+        let cal = calibrate(&model).unwrap();
+        let op = OperatingPoint::new(&model, setting, &cal).unwrap();
+        let lock = op.omega_drive / TAU;
         assert!(
-            (o.drive_frequency - expect).abs() < 0.05,
-            "g={gain}: {} vs {expect}",
+            (o.drive_frequency - lock).abs() < 2e-3,
+            "g={gain}: {} vs {lock}",
             o.drive_frequency
         );
+        assert!((lock - expect).abs() < 0.08, "g={gain}: {lock} vs {expect}");
     }
 }
 

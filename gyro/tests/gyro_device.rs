@@ -17,13 +17,19 @@ fn default_gyro() -> Gyroscope {
     Gyroscope::new(DeviceParams::default()).unwrap()
 }
 
+/// The paper's ideal simulated device (equal Q, no temperature curves but the mean TCF, no
+/// port couplings): the closed forms of one mechanism at a time hold on it to rounding.
+fn ideal_gyro() -> Gyroscope {
+    Gyroscope::new(DeviceParams::ideal()).unwrap()
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
 #[test]
-fn default_device_reproduces_the_paper_figures() {
-    let g = default_gyro();
+fn ideal_device_reproduces_the_paper_figures_to_rounding() {
+    let g = ideal_gyro();
     let c = Conditions::default();
     let f = analyze(&g, &c).unwrap();
     // Closed form 2 A_g Q V_d (η_s/η_d)/(ω₀ R_m) = 1.62 nA/(deg/s); the simulated value
@@ -36,15 +42,17 @@ fn default_device_reproduces_the_paper_figures() {
         f.scale_factor_na_per_dps
     );
     assert!(rel(f.scale_factor_na_per_dps, 1.62) < 0.02);
-    // f₀/2Q = 250 Hz and f₀/Q = 500 Hz for a single mode; the mode-matched pair behaves as
+    // f/2Q and f/Q of the sense and drive modes (c_i = m ω_i/Q: equal Q, so the damping
+    // follows each mode's frequency, ±53.5 ppm from f₀); the mode-matched pair behaves as
     // one mode to the accuracy of the bisection (relative 1e-8).
+    let fs = f.eigenfrequencies_hz[1];
     assert!(
-        rel(f.bandwidth_hz, 250.0) < 0.03 && rel(f.bandwidth_hz, 250.0) < 1e-6,
+        rel(f.bandwidth_hz, 250.0) < 0.03 && rel(f.bandwidth_hz, fs / (2.0 * 6300.0)) < 1e-6,
         "{}",
         f.bandwidth_hz
     );
     assert!(
-        rel(f.mechanical_bandwidth_hz, 500.0) < 1e-6,
+        rel(f.mechanical_bandwidth_hz, f.eigenfrequencies_hz[0] / 6300.0) < 1e-6,
         "{}",
         f.mechanical_bandwidth_hz
     );
@@ -77,6 +85,72 @@ fn default_device_reproduces_the_paper_figures() {
     let w0 = 2.0 * PI * 3.15e6;
     assert!(rel(w[0], w0 * (1.0 - rho).sqrt()) < 1e-14);
     assert!(rel(w[1], w0 * (1.0 + rho).sqrt()) < 1e-14);
+}
+
+/// The default device (Fig. 6's Q difference, the stated feedthrough) within the bands of
+/// DESIGN.md section 6, each against the closed form of its mechanism.
+#[test]
+fn default_device_reproduces_the_paper_figures() {
+    let g = default_gyro();
+    let c = Conditions::default();
+    let f = analyze(&g, &c).unwrap();
+    let p = g.params();
+    let d = p.derived(T_REF);
+    // The sense mode's Q sets the scale factor: 2 A_g Q_s V_d (η_s/η_d)/(ω_s R_m); the
+    // tuning loop's return through C_fp scales drive and readout by 1/(1 − ε) each
+    // (|ε| ≈ 3e-4), the feedthrough adds nothing in phase to first order.
+    let closed = scale_factor_closed_form(&g, &c) * NA_PER_DPS;
+    assert!(
+        rel(f.scale_factor_na_per_dps, closed) < 2e-3,
+        "{} vs {closed}",
+        f.scale_factor_na_per_dps
+    );
+    assert!(
+        rel(f.scale_factor_na_per_dps, 1.62) < 0.02,
+        "{}",
+        f.scale_factor_na_per_dps
+    );
+    // Bandwidths: f/2Q_s and f/Q_d.
+    let bw = 3.15e6 / (2.0 * d.q_modes[1]);
+    assert!(
+        rel(f.bandwidth_hz, bw) < 2e-3 && rel(f.bandwidth_hz, 250.0) < 0.03,
+        "{}",
+        f.bandwidth_hz
+    );
+    let mbw = 3.15e6 / d.q_modes[0];
+    assert!(
+        rel(f.mechanical_bandwidth_hz, mbw) < 2e-3,
+        "{}",
+        f.mechanical_bandwidth_hz
+    );
+    assert!(rel(f.mechanical_bandwidth_hz, 500.0) < 0.03);
+    // R_m read through the closed tuning loop: (1 − ε)² of the parameter.
+    assert!(
+        rel(f.motional_resistance_ohm, 1082.0) < 2e-3,
+        "{}",
+        f.motional_resistance_ohm
+    );
+    assert!(rel(f.tcf_ppm_per_k, -12.0) < 1e-3, "{}", f.tcf_ppm_per_k);
+    // The feedthrough's zero-rate output is in quadrature: ω C_fs V_d over the scale factor.
+    let zq = 2.0 * PI * 3.15e6 * p.feedthrough_sense * c.drive_voltage
+        / (f.scale_factor_na_per_dps / NA_PER_DPS);
+    assert!(
+        rel(f.quadrature_error_dps, zq.to_degrees()) < 0.02,
+        "{} vs {}",
+        f.quadrature_error_dps,
+        zq.to_degrees()
+    );
+    // In phase: the feedthrough of the tuning feedback's voltage k_fb w, in quadrature with
+    // the drive voltage, |V_fb/V_d| = |g| k_ref / (η_d² ω R_m) (≈ 1.3 at the matching gain).
+    let model = g.model(T_REF).unwrap();
+    let gain = model.effective_tuning_gain(f.tuning_gain_for_match).abs();
+    let ratio = gain * model.k_ref() / (d.eta_d * d.eta_d * 2.0 * PI * 3.15e6 * 1082.0);
+    assert!(
+        rel((f.in_phase_error_dps / f.quadrature_error_dps).abs(), ratio) < 0.02,
+        "{} / {} vs {ratio}",
+        f.in_phase_error_dps,
+        f.quadrature_error_dps
+    );
 }
 
 #[test]
@@ -129,12 +203,13 @@ fn zero_rate_output_is_smallest_at_the_closed_form_alpha() {
 
 #[test]
 fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
+    // On the ideal device (equal Q, no feedthrough) the closed form is one mechanism's.
     let c = Conditions::default();
     for (psi, cross) in [(0.0, 100.0), (0.0, -40.0), (10.0, 100.0), (25.0, 60.0)] {
         let p = DeviceParams {
             misalignment_deg: psi,
             cross_damping_ppm: cross,
-            ..Default::default()
+            ..DeviceParams::ideal()
         };
         let g = Gyroscope::new(p).unwrap();
         let f = analyze(&g, &c).unwrap();
@@ -162,7 +237,7 @@ fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
         let g = Gyroscope::new(DeviceParams {
             misalignment_deg: psi,
             q_mismatch_ppm: 200.0,
-            ..Default::default()
+            ..DeviceParams::ideal()
         })
         .unwrap();
         let f = analyze(&g, &c).unwrap();
@@ -177,7 +252,8 @@ fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
 
 #[test]
 fn fig4_states_show_what_the_paper_shows() {
-    let g = default_gyro();
+    // The ideal device: its drive port is the modal sum exactly (no C_fp, equal Q).
+    let g = ideal_gyro();
     let model = g.model(T_REF).unwrap();
     let cal = calibrate(&model).unwrap();
     let f0 = 3.15e6;
@@ -195,7 +271,7 @@ fn fig4_states_show_what_the_paper_shows() {
     let w1 = modes.omega().unwrap()[0];
     let single = |f: f64| {
         let w = 2.0 * PI * f;
-        let den = faer::c64::new(p.effective_mass * (w1 * w1 - w * w), w * d.c);
+        let den = faer::c64::new(p.effective_mass * (w1 * w1 - w * w), w * d.c_modes[0]);
         (faer::c64::new(0.0, w * d.eta_d * d.eta_d) / den).norm()
     };
     for q in &eig {
@@ -203,22 +279,23 @@ fn fig4_states_show_what_the_paper_shows() {
         assert!(rel(q.drive.norm(), single(q.f_hz)) < 1e-9, "f = {}", q.f_hz);
     }
     // As fabricated (u = e_a, modes at ψ = 10° and 100°) the drive port is the modal sum
-    // cos²ψ Y₁ + sin²ψ Y₂ exactly (M = m I, C = c I): the sense mode shows in the drive
+    // cos²ψ Y₁ + sin²ψ Y₂ exactly (M = m I, C diagonal in the modal frame): the sense mode shows in the drive
     // response with weight sin²ψ ≈ 3 %.
     let w2 = modes.omega().unwrap()[1];
-    let mode = |wi: f64, f: f64| {
+    let mode = |wi: f64, ci: f64, f: f64| {
         let w = 2.0 * PI * f;
-        let den = faer::c64::new(p.effective_mass * (wi * wi - w * w), w * d.c);
+        let den = faer::c64::new(p.effective_mass * (wi * wi - w * w), w * ci);
         faer::c64::new(0.0, w * d.eta_d * d.eta_d) / den
     };
     let (sn, cs) = 10f64.to_radians().sin_cos();
     for q in &fab {
-        let y = mode(w1, q.f_hz) * (cs * cs) + mode(w2, q.f_hz) * (sn * sn);
+        let y =
+            mode(w1, d.c_modes[0], q.f_hz) * (cs * cs) + mode(w2, d.c_modes[1], q.f_hz) * (sn * sn);
         assert!((q.drive - y).norm() < 1e-9 * y.norm(), "f = {}", q.f_hz);
     }
     let f2 = w2 / (2.0 * PI);
-    let y2 = mode(w2, f2).norm() * sn * sn;
-    assert!(y2 > 0.04 * mode(w1, f2).norm() * cs * cs);
+    let y2 = mode(w2, d.c_modes[1], f2).norm() * sn * sn;
+    assert!(y2 > 0.04 * mode(w1, d.c_modes[0], f2).norm() * cs * cs);
     let max_sense =
         |pts: &[gyro::analysis::SweepPoint]| pts.iter().map(|p| p.sense.norm()).fold(0.0, f64::max);
     assert!(max_sense(&eig) < 1e-6 * max_sense(&fab));
@@ -247,7 +324,8 @@ fn fig4_states_show_what_the_paper_shows() {
 
 #[test]
 fn tuning_moves_only_the_aligned_mode_and_by_the_predicted_amount() {
-    let g = default_gyro();
+    // The ideal device: the applied gain is the one that acts (no C_fp).
+    let g = ideal_gyro();
     let model = g.model(T_REF).unwrap();
     let cal = calibrate(&model).unwrap();
     let modes = Modes::new(model.mass(), model.stiffness()).unwrap();

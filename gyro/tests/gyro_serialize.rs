@@ -119,8 +119,9 @@ fn bit_flips_are_detected() {
 #[test]
 fn wrong_version_and_invalid_values_are_rejected() {
     let bytes = running(Fidelity::Envelope).serialize();
-    // Version 2 (the filter states in the previous order) and a future version 4.
-    for version in [2u32, 4] {
+    // Version 3 (before the temperature curves, port capacitances and step means) and a
+    // future version 5.
+    for version in [3u32, 5] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         reseal(&mut other);
@@ -128,17 +129,17 @@ fn wrong_version_and_invalid_values_are_rejected() {
         assert!(e.contains(&format!("version {version}")), "{e}");
     }
     // A NaN in the state vector, correctly sealed: refused, naming the field.
-    // Layout: header 20, device 12×8, electronics 3×8 + 2 + 8, fidelity 1, rtol 8,
+    // Layout: header 20, device 21×8, electronics 3×8 + 2 + 8, fidelity 1, rtol 8,
     // noise configuration 1 + 8 + 1 + 4×8, calibration 9×8, inputs 6×8, derivatives 6×8,
-    // time 8, anchor 8, then the state.
-    let state_at = 20 + 96 + 24 + 2 + 8 + 1 + 8 + 42 + 72 + 48 + 48 + 8 + 8;
+    // time 8, anchor 8, step means 2×8, then the state.
+    let state_at = 20 + 168 + 24 + 2 + 8 + 1 + 8 + 42 + 72 + 48 + 48 + 8 + 8 + 16;
     let mut nan = bytes.clone();
     nan[state_at..state_at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
     reseal(&mut nan);
     let e = Gyro::deserialize(&nan).unwrap_err().to_string();
     assert!(e.contains("state"), "{e}");
     // An out-of-range input (rate, the first input), sealed: the input's own error.
-    let rate_at = 20 + 96 + 24 + 2 + 8 + 1 + 8 + 42 + 72;
+    let rate_at = 20 + 168 + 24 + 2 + 8 + 1 + 8 + 42 + 72;
     let mut fast = bytes.clone();
     fast[rate_at..rate_at + 8].copy_from_slice(&1e9f64.to_bits().to_le_bytes());
     reseal(&mut fast);
@@ -146,7 +147,7 @@ fn wrong_version_and_invalid_values_are_rejected() {
     assert!(e.contains("rate"), "{e}");
     // A bool that is not 0 or 1 (start_locked), sealed.
     let mut b = bytes.clone();
-    b[20 + 96 + 24] = 7;
+    b[20 + 168 + 24] = 7;
     reseal(&mut b);
     assert!(is_bad_state(Gyro::deserialize(&b)));
 }

@@ -74,7 +74,7 @@ fn time_vs_frequency(
                     break;
                 }
                 d.eval(ts, &mut buf);
-                let (id, is) = ode.currents(&buf);
+                let (id, is) = ode.currents(ts, &buf);
                 let e = c64::new((w * ts).cos(), -(w * ts).sin());
                 acc[0] += e * id;
                 acc[1] += e * is;

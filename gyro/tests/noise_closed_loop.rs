@@ -197,14 +197,25 @@ fn phase_noise_converts_quadrature_into_flicker() {
         let expect = quad.abs() * phase.expected_allan_variance(m).sqrt();
         check(&format!("phase noise at τ = {tau} s"), sim, expect, edf);
     }
-    // Aligned (auto_align): no quadrature, nothing to convert.
+    // Aligned (auto_align): only the feedthrough's quadrature (~1 deg/s against ~2000)
+    // is left to convert, in the same proportion.
     let mut aligned = gyro(cfg);
+    let quad_aligned = aligned.outputs().quadrature_estimate;
+    assert!(
+        quad_aligned.abs() < 1e-2 * quad.abs(),
+        "{quad_aligned} vs {quad}"
+    );
     let rate = averaged_rate(&mut aligned, 2.0);
     let pts = adev_points(&rate, &[20, 80], PowerLawNoise::FlickerRate);
-    for (tau, sim, _) in pts {
+    for (tau, sim, edf) in pts {
         let m = (tau / hf).round() as u64;
-        let misaligned_level = quad.abs() * phase.expected_allan_variance(m).sqrt();
-        assert!(sim < 1e-6 * misaligned_level, "τ = {tau}: {sim:e}");
+        let expect = quad_aligned.abs() * phase.expected_allan_variance(m).sqrt();
+        check(
+            &format!("aligned phase noise at τ = {tau} s"),
+            sim,
+            expect,
+            edf,
+        );
     }
 }
 

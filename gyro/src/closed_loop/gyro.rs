@@ -5,11 +5,11 @@
 
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
-    dot_c, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
+    CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::{calibrate_quantized, quantize};
-use crate::device::{Gyroscope, Setting};
+use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, Loop, PllGains};
 use crate::error::{GyroError, Rule};
@@ -50,6 +50,9 @@ pub struct Gyro {
     pub(super) d_inputs: Inputs,
     pub(super) time: f64,
     pub(super) phase_anchor: f64,
+    /// Mean filtered sense currents `(I_s, Q_s)` over the last communication step (A); at
+    /// time 0 the initial values.
+    pub(super) step_mean: [f64; 2],
     pub(super) state: [f64; CARRIER_DIM],
     pub(super) integrator: Dop853,
     pub(super) propagator: ExponentialEuler<ENVELOPE_DIM>,
@@ -88,6 +91,23 @@ fn brownian_damping(device: &DeviceParams) -> GyroError {
         other: "q_mismatch_ppm",
         other_value: device.q_mismatch_ppm,
         rule: Rule::BrownianDamping,
+    }
+}
+
+/// The tuning loop closed through the pickoff feedthrough must keep a positive return
+/// difference `1 − C_fp g k_ref / η_d²` ([`DeviceModel::feedthrough`](crate::device::DeviceModel::feedthrough)).
+fn check_feedback_loop(eq: &Eq2, s: &Setting, cfp: f64) -> Result<(), GyroError> {
+    let one_minus = 1.0 - cfp * s.tuning_gain * eq.k_ref / (eq.eta_d * eq.eta_d);
+    if one_minus > 0.0 && one_minus.is_finite() {
+        Ok(())
+    } else {
+        Err(GyroError::Inconsistent {
+            name: "tuning_gain",
+            value: s.tuning_gain,
+            other: "feedthrough_pickoff",
+            other_value: cfp,
+            rule: Rule::FeedbackLoopStable,
+        })
     }
 }
 
@@ -208,7 +228,7 @@ impl Gyro {
         let wf = TAU * el.lpf_cutoff_hz;
         let rtol = config.rtol;
         // In the order of `idx`: the drive pair and its derivatives, the sense pair and its
-        // derivatives, the PI integrator, the NCO phase.
+        // derivatives, the PI integrator, the NCO phase, the step integrals.
         let mut scales = vec![
             ids,
             ids,
@@ -220,6 +240,9 @@ impl Gyro {
             wf * iss,
             TAU,
             1.0,
+            // The step integrals of the sense pair: a full-scale current over a substep.
+            iss * ENVELOPE_SUBSTEP_MAX,
+            iss * ENVELOPE_SUBSTEP_MAX,
         ];
         match config.fidelity {
             Fidelity::Envelope => scales.extend([xs; 4]),
@@ -260,6 +283,7 @@ impl Gyro {
             d_inputs: Inputs::ZERO,
             time: 0.0,
             phase_anchor: 0.0,
+            step_mean: [state[idx::SENSE], state[idx::SENSE + 1]],
             state,
             integrator,
             propagator,
@@ -359,8 +383,11 @@ impl Gyro {
             }
         }
         let eq = self.gyro.eq2(u.temperature)?;
-        let theta = self.gyro.params().electrode_pair_angle_deg;
-        let mech = Mech::new(&eq, theta, &setting);
+        let p = self.gyro.params();
+        let theta = p.electrode_pair_angle_deg;
+        let feedthrough = (p.feedthrough_pickoff, p.feedthrough_sense);
+        check_feedback_loop(&eq, &setting, p.feedthrough_pickoff)?;
+        let mech = Mech::new(&eq, theta, &setting, 0.0, feedthrough);
         let force_l = match self.bank() {
             Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
                 .ok_or_else(|| brownian_damping(&self.config.device))?,
@@ -415,6 +442,11 @@ impl Gyro {
             d_inputs: d,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
+            pilot: 0.0,
+            feedthrough: (
+                self.gyro.params().feedthrough_pickoff,
+                self.gyro.params().feedthrough_sense,
+            ),
             force_l,
             noise: NoiseTerms::default(),
         })
@@ -455,6 +487,10 @@ impl Gyro {
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
         self.phase_anchor = phi.rem_euclid(TAU);
         y[idx::PSI] = 0.0;
+        // The step means of the filtered sense pair; the integrals restart at 0.
+        self.step_mean = [y[idx::INT] / h, y[idx::INT + 1] / h];
+        y[idx::INT] = 0.0;
+        y[idx::INT + 1] = 0.0;
         self.state = y;
         self.time += h;
         if self.d_inputs != Inputs::ZERO {
@@ -610,6 +646,7 @@ impl Gyro {
         let mut out = Outputs {
             rate_estimate: is_i / sf,
             quadrature_estimate: is_q / sf,
+            rate_estimate_mean: self.step_mean[0] / sf,
             i_drive_amplitude: amp,
             i_sense_inphase: is_i,
             i_sense_quadrature: is_q,
@@ -631,16 +668,25 @@ impl Gyro {
                     model.envelope_velocity(&model.mech, &self.inputs, omega, y, model.noise.force);
                 let (s, c) = self.phase_anchor.sin_cos();
                 let rot = C::new(c, s);
-                out.i_drive = (dot_c(model.mech.cd, vel) * rot).re;
-                out.i_sense = ((dot_c(model.mech.cs, vel) + model.noise.current) * rot).re;
+                let vd = (self.inputs.drive_voltage, self.d_inputs.drive_voltage);
+                let (id, is) = model.mech.envelope_currents(vel, omega, vd.0, vd.1);
+                out.i_drive = (id * rot).re;
+                out.i_sense = ((is + model.noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
                 let (sp, cp) = self.phase_anchor.sin_cos();
                 let n = model.noise.current;
-                out.i_drive = model.mech.cd[0] * v[0] + model.mech.cd[1] * v[1];
-                out.i_sense =
-                    model.mech.cs[0] * v[0] + model.mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
+                let mech = &model.mech;
+                // The drive pair's voltage rate and the currents with their feedthrough, as
+                // in the carrier right-hand side.
+                let dv = self.d_inputs.drive_voltage * cp - self.inputs.drive_voltage * omega * sp;
+                let id = (mech.cd[0] * v[0] + mech.cd[1] * v[1] + mech.cfp * dv) * mech.loop_gain;
+                out.i_drive = id;
+                out.i_sense = mech.cs[0] * v[0]
+                    + mech.cs[1] * v[1]
+                    + mech.cfs * (dv + mech.k_fb * id)
+                    + (n.re * cp - n.im * sp);
             }
         }
         out

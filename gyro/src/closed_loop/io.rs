@@ -274,6 +274,11 @@ pub struct Outputs {
     pub rate_estimate: f64,
     /// Quadrature in rate units `Q_s / SF` (rad/s).
     pub quadrature_estimate: f64,
+    /// Mean of [`rate_estimate`](Self::rate_estimate) over the last communication step
+    /// (rad/s; at time 0 its initial value): the exact integral of the filtered in-phase
+    /// channel over the step, so an importer sampling once per step does not alias the
+    /// filter's band into its samples.
+    pub rate_estimate_mean: f64,
     /// Instantaneous pickoff current (A).
     pub i_drive: f64,
     /// Instantaneous sense current (A).

@@ -6,13 +6,14 @@
 
 use super::io::{Fidelity, Inputs};
 use crate::device::{Eq2, Gyroscope, Setting};
-use crate::electrodes::{planar_virtual, sense_direction};
+use crate::electrodes::{planar_orthogonal, planar_virtual, sense_direction};
 use crate::electronics::{idx, nco_sin_cos, Loop};
 use crate::noise_model::Held;
 use solver::ode::OdeSystem;
 use std::f64::consts::TAU;
 
-/// State vector size of the envelope fidelity.
+/// State vector size of the envelope fidelity: the electronics (filters, PI, phase, step
+/// integrals) and the two complex mechanical amplitudes.
 pub const ENVELOPE_DIM: usize = idx::MECH + 4;
 /// State vector size of the carrier fidelity.
 pub const CARRIER_DIM: usize = idx::MECH + 5;
@@ -25,39 +26,92 @@ pub(super) fn state_dim(fidelity: Fidelity) -> usize {
     }
 }
 
-/// The mechanical part within a step, fixed-size: Eq. 2 with the virtual electrodes.
+/// The mechanical part within a step, fixed-size: Eq. 2 with the virtual electrodes, the
+/// tuning feedback and the servo's pilot (as stiffnesses and forces, see
+/// [`device`](crate::device)) and the feedthrough of the drive pair's voltage.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Mech {
     pub(super) m: f64,
     pub(super) c: [[f64; 2]; 2],
     pub(super) g: [[f64; 2]; 2],
     pub(super) k: [[f64; 2]; 2],
+    /// `K − k_ref (g u_in + p v_p) u_outᵀ / (1 − ε)`: the envelope's stiffness.
     pub(super) kg: [[f64; 2]; 2],
+    /// Drive force per volt of `V_d`, `η_d (u_in + k_p C_fp v_p) / (1 − ε)` (envelope).
     pub(super) b: [f64; 2],
+    /// Drive force per volt on the drive pair, `η_d u_in` (carrier).
+    pub(super) b_raw: [f64; 2],
+    /// Force per coulomb of the integrated pickoff current `w`, `η_d (k_fb u_in + k_p v_p)`
+    /// (carrier).
+    pub(super) fb: [f64; 2],
     pub(super) cd: [f64; 2],
     pub(super) cs: [f64; 2],
+    /// `k_fb = g k_ref / η_d²` (V/C).
     pub(super) k_fb: f64,
+    /// `C_fp`, `C_fs` (F).
+    pub(super) cfp: f64,
+    pub(super) cfs: f64,
+    /// `1 / (1 − ε)`.
+    pub(super) loop_gain: f64,
 }
 
 impl Mech {
-    pub(super) fn new(eq: &Eq2, theta_deg: f64, s: &Setting) -> Mech {
+    /// The step's mechanics for a setting and the pilot gain `pilot` (relative to `k_ref`);
+    /// `cfp`, `cfs` the feedthrough capacitances. The caller has checked `1 − ε > 0`
+    /// ([`DeviceModel::feedthrough`](crate::device::DeviceModel::feedthrough)).
+    pub(super) fn new(
+        eq: &Eq2,
+        theta_deg: f64,
+        s: &Setting,
+        pilot: f64,
+        (cfp, cfs): (f64, f64),
+    ) -> Mech {
         let u_in = planar_virtual(theta_deg, s.alpha_in);
         let u_out = planar_virtual(theta_deg, s.alpha_out);
+        let v_p = planar_orthogonal(theta_deg, u_in);
         let s_out = sense_direction(u_out);
-        let gk = s.tuning_gain * eq.k_ref;
-        let kg =
-            std::array::from_fn(|i| std::array::from_fn(|j| eq.k[i][j] - gk * u_in[i] * u_out[j]));
+        let eta2 = eq.eta_d * eq.eta_d;
+        let k_fb = s.tuning_gain * eq.k_ref / eta2;
+        let k_p = pilot * eq.k_ref / eta2;
+        let loop_gain = 1.0 / (1.0 - cfp * k_fb);
+        let (gk, pk) = (
+            s.tuning_gain * eq.k_ref * loop_gain,
+            pilot * eq.k_ref * loop_gain,
+        );
+        let kg = std::array::from_fn(|i| {
+            std::array::from_fn(|j| eq.k[i][j] - (gk * u_in[i] + pk * v_p[i]) * u_out[j])
+        });
+        let drive_p = k_p * cfp;
         Mech {
             m: eq.m,
             c: eq.c,
             g: eq.g,
             k: eq.k,
             kg,
-            b: [eq.eta_d * u_in[0], eq.eta_d * u_in[1]],
+            b: std::array::from_fn(|i| eq.eta_d * (u_in[i] + drive_p * v_p[i]) * loop_gain),
+            b_raw: [eq.eta_d * u_in[0], eq.eta_d * u_in[1]],
+            fb: std::array::from_fn(|i| eq.eta_d * (k_fb * u_in[i] + k_p * v_p[i])),
             cd: [eq.eta_d * u_out[0], eq.eta_d * u_out[1]],
             cs: [eq.eta_s * s_out[0], eq.eta_s * s_out[1]],
-            k_fb: gk / (eq.eta_d * eq.eta_d),
+            k_fb,
+            cfp,
+            cfs,
+            loop_gain,
         }
+    }
+
+    /// The envelope currents `(I_d, I_s)` of the velocity phasor `vel = jωQ + Q'` with the
+    /// drive amplitude `V_d` and its derivative (device docs, "Feedthrough"):
+    /// `I_d = (c_d·vel + C_fp (jω V_d + V_d'))/(1 − ε)`,
+    /// `I_s = c_s·vel + C_fs (jω V_d + V_d' + k_fb c_d·vel)/(1 − ε)`.
+    #[inline]
+    pub(super) fn envelope_currents(&self, vel: [C; 2], omega: f64, vd: f64, dvd: f64) -> (C, C) {
+        let cd_v = dot_c(self.cd, vel);
+        let dv = C::new(dvd, omega * vd);
+        let id = (cd_v + dv.scale(self.cfp)).scale(self.loop_gain);
+        let is =
+            dot_c(self.cs, vel) + (dv + cd_v.scale(self.k_fb)).scale(self.cfs * self.loop_gain);
+        (id, is)
     }
 
     /// Natural-frequency split of `M q'' + K_g q = 0` (Hz): eigenvalues of `K_g / m` in
@@ -92,6 +146,10 @@ pub(super) struct StepModel {
     pub(super) d_inputs: Inputs,
     pub(super) phase_anchor: f64,
     pub(super) theta_deg: f64,
+    /// The servo's pilot gain in this step (0 without the servo).
+    pub(super) pilot: f64,
+    /// `(C_fp, C_fs)` (F).
+    pub(super) feedthrough: (f64, f64),
     /// `√(4 k_B T / h) L`, `L Lᵀ = C`: force envelope per unit deviate (zero without noise).
     pub(super) force_l: [[f64; 2]; 2],
     /// Noise held over the current grid interval (zero without noise).
@@ -162,7 +220,7 @@ impl StepModel {
             tuning_gain: u.tuning_gain,
         });
         match self.gyro.eq2(u.temperature) {
-            Ok(eq) => Mech::new(&eq, self.theta_deg, &s),
+            Ok(eq) => Mech::new(&eq, self.theta_deg, &s, self.pilot, self.feedthrough),
             // Inputs are validated at both ends of the step; a failure in between cannot
             // happen for linear interpolation, but keep the step's start model if it did.
             Err(_) => self.mech,
@@ -285,8 +343,8 @@ impl OdeSystem for EnvelopeOde<'_> {
         let theta = Loop::theta(y);
         let omega = e.omega_at(y, theta);
         let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force);
-        let d = dot_c(mech.cd, vel);
-        let sv = dot_c(mech.cs, vel) + n.current;
+        let (d, sv) = mech.envelope_currents(vel, omega, u.drive_voltage, s.d_inputs.drive_voltage);
+        let sv = sv + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);
         e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, dydt);
         dydt[idx::MECH] = dq[0].re;
@@ -312,7 +370,7 @@ impl CarrierLoopOde {
     pub(super) fn new(m: StepModel) -> Self {
         let noisy = m.noise != NoiseTerms::default();
         let held = (!m.varying_mech && m.d_inputs == Inputs::ZERO)
-            .then(|| HeldMech::new(&m.mech, &m.inputs, &m.noise));
+            .then(|| HeldMech::new(&m.mech, &m.inputs, 0.0, &m.noise));
         CarrierLoopOde { m, held, noisy }
     }
 }
@@ -338,7 +396,8 @@ impl CarrierLoopOde {
     #[inline(never)]
     pub(super) fn rhs_varying(&self, tau: f64, y: &[f64], dydt: &mut [f64]) {
         let u = self.m.inputs_at(tau);
-        let h = HeldMech::new(&self.m.mech_at(&u), &u, &self.m.noise);
+        let dvd = self.m.d_inputs.drive_voltage;
+        let h = HeldMech::new(&self.m.mech_at(&u), &u, dvd, &self.m.noise);
         self.rhs_with::<true>(&h, tau, y, dydt);
     }
 
@@ -363,9 +422,14 @@ impl CarrierLoopOde {
         let q = [y[idx::MECH], y[idx::MECH + 1]];
         let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
         let w = y[idx::MECH + 4];
-        let id = h.cd[0] * v[0] + h.cd[1] * v[1];
+        // The drive's voltage rate without the feedback, d(V_d cos φ)/dt, φ' = ω_c + ψ'; the
+        // measured pickoff current w' = (c_d·v + C_fp dV/dt)/(1 − ε) and the sense current
+        // with the feedthrough of the whole drive-pair voltage (device docs, "Feedthrough").
+        let omega = e.omega_at(y, theta);
+        let dv = h.dvd * cp - h.vd * omega * sp;
+        let id = (h.cd[0] * v[0] + h.cd[1] * v[1] + h.cfp * dv) * h.loop_gain;
         // Band-limited noise currents and forces: Re(X e^{jφ}) of their envelopes.
-        let mut is = h.cs[0] * v[0] + h.cs[1] * v[1];
+        let mut is = h.cs[0] * v[0] + h.cs[1] * v[1] + h.cfs * (dv + h.k_fb * id);
         if NOISY {
             is += n.current.re * cp - n.current.im * sp;
         }
@@ -400,39 +464,53 @@ impl CarrierLoopOde {
 }
 
 /// The mechanical coefficients of the carrier right-hand side at given inputs, divided by
-/// the modal mass once (`M = m I`), so that `v' = (F_n + b (V_d cos φ + k_fb w) − (C + Ω G) v
-/// − K q) / m` costs no division per evaluation.
+/// the modal mass once (`M = m I`), so that `v' = (F_n + η_d u_in V_d cos φ + f_w w − (C + Ω G)
+/// v − K q) / m` (`f_w = η_d (k_fb u_in + k_p v_p)`) costs no division per evaluation.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct HeldMech {
     /// `(C + Ω G) / m`.
     pub(super) damping: [[f64; 2]; 2],
     /// `K / m`.
     pub(super) stiffness: [[f64; 2]; 2],
-    /// `b V_d / m`.
+    /// `η_d u_in V_d / m`.
     pub(super) drive: [f64; 2],
-    /// `b k_fb / m`.
+    /// `f_w / m`.
     pub(super) feedback: [f64; 2],
     /// Noise force envelopes `/ m`.
     pub(super) force: [C; 2],
     pub(super) cd: [f64; 2],
     pub(super) cs: [f64; 2],
+    /// `V_d`, `V_d'`.
+    pub(super) vd: f64,
+    pub(super) dvd: f64,
+    /// `C_fp`, `C_fs`, `k_fb`, `1/(1 − ε)`.
+    pub(super) cfp: f64,
+    pub(super) cfs: f64,
+    pub(super) k_fb: f64,
+    pub(super) loop_gain: f64,
 }
 
 impl HeldMech {
-    pub(super) fn new(mech: &Mech, u: &Inputs, noise: &NoiseTerms) -> Self {
+    pub(super) fn new(mech: &Mech, u: &Inputs, dvd: f64, noise: &NoiseTerms) -> Self {
         let inv_m = 1.0 / mech.m;
         HeldMech {
             damping: std::array::from_fn(|i| {
                 std::array::from_fn(|j| (mech.c[i][j] + u.rate * mech.g[i][j]) * inv_m)
             }),
             stiffness: std::array::from_fn(|i| std::array::from_fn(|j| mech.k[i][j] * inv_m)),
-            drive: std::array::from_fn(|i| mech.b[i] * u.drive_voltage * inv_m),
-            feedback: std::array::from_fn(|i| mech.b[i] * mech.k_fb * inv_m),
+            drive: std::array::from_fn(|i| mech.b_raw[i] * u.drive_voltage * inv_m),
+            feedback: std::array::from_fn(|i| mech.fb[i] * inv_m),
             force: std::array::from_fn(|i| {
                 C::new(noise.force[i].re * inv_m, noise.force[i].im * inv_m)
             }),
             cd: mech.cd,
             cs: mech.cs,
+            vd: u.drive_voltage,
+            dvd,
+            cfp: mech.cfp,
+            cfs: mech.cfs,
+            k_fb: mech.k_fb,
+            loop_gain: mech.loop_gain,
         }
     }
 }

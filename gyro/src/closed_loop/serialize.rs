@@ -37,6 +37,15 @@ impl Gyro {
             d.sense_coupling_ratio,
             d.electrode_pair_angle_deg,
             d.tcf_ppm_per_k,
+            d.tcf2_ppm_per_k2,
+            d.split_tc_ppm_per_k,
+            d.split_tc2_ppm_per_k2,
+            d.q_tc_ppm_per_k,
+            d.q_difference_pct,
+            d.damping_axis_offset_deg,
+            d.static_capacitance,
+            d.feedthrough_sense,
+            d.feedthrough_pickoff,
         ]);
         let e = &self.config.electronics;
         w.f64s(&[e.pll_bandwidth_hz, e.lpf_cutoff_hz, e.sense_phase_deg]);
@@ -71,6 +80,7 @@ impl Gyro {
         w.f64s(&self.d_inputs.values());
         w.f64(self.time);
         w.f64(self.phase_anchor);
+        w.f64s(&self.step_mean);
         w.f64s(&self.state);
         let m = self.integrator.memory();
         w.u8(u8::from(m.h_next.is_some()));
@@ -126,6 +136,15 @@ impl Gyro {
             sense_coupling_ratio: f(&mut r, "sense_coupling_ratio")?,
             electrode_pair_angle_deg: f(&mut r, "electrode_pair_angle_deg")?,
             tcf_ppm_per_k: f(&mut r, "tcf_ppm_per_k")?,
+            tcf2_ppm_per_k2: f(&mut r, "tcf2_ppm_per_K2")?,
+            split_tc_ppm_per_k: f(&mut r, "split_tc_ppm_per_K")?,
+            split_tc2_ppm_per_k2: f(&mut r, "split_tc2_ppm_per_K2")?,
+            q_tc_ppm_per_k: f(&mut r, "q_tc_ppm_per_K")?,
+            q_difference_pct: f(&mut r, "q_difference_pct")?,
+            damping_axis_offset_deg: f(&mut r, "damping_axis_offset_deg")?,
+            static_capacitance: f(&mut r, "static_capacitance")?,
+            feedthrough_sense: f(&mut r, "feedthrough_sense")?,
+            feedthrough_pickoff: f(&mut r, "feedthrough_pickoff")?,
         };
         let electronics = Electronics {
             pll_bandwidth_hz: f(&mut r, "pll_bandwidth_hz")?,
@@ -185,6 +204,7 @@ impl Gyro {
         let d_inputs = Inputs::from_values(vals);
         let time = f(&mut r, "time")?;
         let phase_anchor = f(&mut r, "phase_anchor")?;
+        let step_mean = [f(&mut r, "step mean")?, f(&mut r, "step mean")?];
         let mut state = [0.0; CARRIER_DIM];
         for v in state.iter_mut() {
             *v = f(&mut r, "state")?;
@@ -275,6 +295,7 @@ impl Gyro {
             d_inputs,
             time,
             phase_anchor,
+            step_mean,
             state,
             integrator,
             propagator,
