@@ -3,7 +3,7 @@
 //! - `eigengyro analyze [--set name=value ...] [--json]`: the device figures (modal analysis,
 //!   calibration, scale factor, bandwidths, quadrature, TCF).
 //! - `eigengyro sweep --state {fabricated,eigenmode,tuned} --csv FILE`: the frequency
-//!   responses of the paper's Fig. 4.
+//!   responses of the paper's Fig. 4, normalized and as absolute S21 between 50 ohm ports.
 //! - `eigengyro crosscheck [--json]`: both fidelities on the cross-validation scenarios.
 //! - `eigengyro simulate --rate-csv FILE|--rate-deg-s X --duration T --step H --out FILE.csv`:
 //!   the closed loop on a rate input.
@@ -14,6 +14,8 @@
 //!   summary of the gyro's error.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
+//! - `eigengyro temperature [--from C] [--to C] [--points N] [--json]`: the device over a
+//!   temperature range (paper Fig. 6).
 //!
 //! Parameter names for `--set` are the FMU parameter names (DESIGN.md section 7), prefixed
 //! by the instance name (`EigenGyro.split_ppm=50`) where several FMUs take part. Every
@@ -55,6 +57,9 @@ enum Command {
     /// DIR/figures.json. The full report runs two simulated hours in parallel (release build
     /// recommended); --quick shortens every run (tolerances then not claimed).
     Report(commands::report::Args),
+    /// Print the device over a temperature range (paper Fig. 6): each mode's frequency and
+    /// Q, the split, the drive insertion loss, and the TCF, split and Q variations.
+    Temperature(commands::temperature::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +72,7 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::run(&a),
         Command::Demo(a) => commands::demo::run(&a),
         Command::Report(a) => commands::report::run(&a),
+        Command::Temperature(a) => commands::temperature::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -149,7 +149,7 @@ pub const PARAMETERS: &[Parameter] = &[
         Parameter,
         "quality_factor",
         "",
-        "quality factor of both modes",
+        "mean quality factor of the two modes at 300 K",
         gyro.device.quality_factor
     ),
     real!(
@@ -170,7 +170,7 @@ pub const PARAMETERS: &[Parameter] = &[
         Parameter,
         "q_mismatch_ppm",
         "",
-        "damping mismatch 2 dc/c in ppm",
+        "damping mismatch 2 dc/c along the electrode axes in ppm (positive: axis a has the higher Q)",
         gyro.device.q_mismatch_ppm
     ),
     real!(
@@ -332,6 +332,69 @@ pub const PARAMETERS: &[Parameter] = &[
         "Hz",
         "sampling rate of the white noise sources (the PSD is exact below a tenth of it)",
         gyro.noise.sample_rate_hz
+    ),
+    real!(
+        Parameter,
+        "tcf2_ppm_per_K2",
+        "1/K2",
+        "mean quadratic temperature coefficient of frequency in ppm/K^2",
+        gyro.device.tcf2_ppm_per_k2
+    ),
+    real!(
+        Parameter,
+        "split_tc_ppm_per_K",
+        "1/K",
+        "linear temperature coefficient of the split (ppm of f0 per K)",
+        gyro.device.split_tc_ppm_per_k
+    ),
+    real!(
+        Parameter,
+        "split_tc2_ppm_per_K2",
+        "1/K2",
+        "quadratic temperature coefficient of the split in ppm/K^2 (default fitted to Fig. 6's 6 ppm)",
+        gyro.device.split_tc2_ppm_per_k2
+    ),
+    real!(
+        Parameter,
+        "q_tc_ppm_per_K",
+        "1/K",
+        "temperature coefficient of both modes' Q in ppm/K (default fitted to Fig. 6's 2.2 %)",
+        gyro.device.q_tc_ppm_per_k
+    ),
+    real!(
+        Parameter,
+        "q_difference_pct",
+        "",
+        "(Q1 - Q2)/Q of the eigenmodes in percent (default fitted to Fig. 6's 3.2 %)",
+        gyro.device.q_difference_pct
+    ),
+    real!(
+        Parameter,
+        "damping_axis_offset_deg",
+        "deg",
+        "angle of the modal damping axes from the eigen axes (0: damping follows the eigenmodes)",
+        gyro.device.damping_axis_offset_deg
+    ),
+    real!(
+        Parameter,
+        "static_capacitance",
+        "F",
+        "BVD static capacitance C0 of one electrode pair (an estimate from the geometry)",
+        gyro.device.static_capacitance
+    ),
+    real!(
+        Parameter,
+        "feedthrough_sense",
+        "F",
+        "drive-to-sense feedthrough capacitance (a stated level)",
+        gyro.device.feedthrough_sense
+    ),
+    real!(
+        Parameter,
+        "feedthrough_pickoff",
+        "F",
+        "drive-to-pickoff feedthrough capacitance (a stated level)",
+        gyro.device.feedthrough_pickoff
     ),
 ];
 

@@ -112,6 +112,8 @@ pub enum Rule {
     /// The tuning loop closed through the pickoff feedthrough keeps a positive return
     /// difference, `1 − C_fp g k_ref / η_d² > 0`.
     FeedbackLoopStable,
+    /// A range's upper end above its lower end (and at least two points).
+    IncreasingRange,
 }
 
 impl fmt::Display for Rule {
@@ -135,6 +137,9 @@ impl fmt::Display for Rule {
             Rule::QuantizedCoefficientsHeld => {
                 "quantized coefficients cannot be interpolated within a step; set alpha \
                  derivatives to 0"
+            }
+            Rule::IncreasingRange => {
+                "be above the lower end of the range (with at least two points)"
             }
             Rule::FeedbackLoopStable => {
                 "close the tuning loop through the pickoff feedthrough with a non-positive \

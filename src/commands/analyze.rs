@@ -36,10 +36,17 @@ pub fn run(a: &Args) -> CmdResult {
             "motional_resistance_ohm": f.motional_resistance_ohm,
             "tcf_ppm_per_K": f.tcf_ppm_per_k,
             "in_phase_error_dps": f.in_phase_error_dps,
+            "quadrature_error_dps": f.quadrature_error_dps,
+            "quadrature_reduction_exact_db": f.quadrature_reduction_exact_db,
+            "quadrature_reduction_applied_db": f.quadrature_reduction_applied_db,
+            "alpha_resolution": cfg.conditions().alpha_resolution,
+            "drive_s21_peak_db": f.drive_s21_peak_db,
+            "kinetic_energy_nJ": f.kinetic_energy * 1e9,
+            "kinetic_energy_convention": "time average (1/4) m w^2 |X|^2; the peak is twice it",
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        let rows: [(&str, String); 15] = [
+        let rows: [(&str, String); 19] = [
             (
                 "eigenfrequencies",
                 format!(
@@ -64,7 +71,26 @@ pub fn run(a: &Args) -> CmdResult {
             ),
             (
                 "quadrature reduction",
-                format!("{:.1} dB", f.quadrature_reduction_db),
+                format!(
+                    "{:.1} dB (RMS over the alpha_resolution cell; exact {:.1} dB)",
+                    f.quadrature_reduction_db, f.quadrature_reduction_exact_db
+                ),
+            ),
+            (
+                "quadrature error",
+                format!("{:.4e} deg/s", f.quadrature_error_dps),
+            ),
+            (
+                "drive S21 peak (50 ohm)",
+                format!("{:.2} dB", f.drive_s21_peak_db),
+            ),
+            (
+                "kinetic energy (time avg)",
+                format!("{:.4} nJ", f.kinetic_energy * 1e9),
+            ),
+            (
+                "quadrature red. (applied)",
+                format!("{:.1} dB", f.quadrature_reduction_applied_db),
             ),
             (
                 "scale factor (matched)",

@@ -9,6 +9,7 @@ pub mod report;
 pub mod run;
 pub mod simulate;
 pub mod sweep;
+pub mod temperature;
 
 use gyro::Config;
 

@@ -3,6 +3,7 @@
 use super::{CmdResult, SetArgs};
 use gyro::analysis::{sweep, OperatingPoint};
 use gyro::calibrate::calibrate_quantized;
+use gyro::transmission::transmission;
 use gyro::{Gyroscope, Setting};
 use std::io::Write;
 
@@ -74,12 +75,14 @@ pub fn run(a: &Args) -> CmdResult {
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
-        "f_hz,offset_hz,drive_db,drive_phase_deg,sense_db,sense_phase_deg,sense_mode_db,drive_A_per_V,sense_A_per_V"
+        "f_hz,offset_hz,drive_db,drive_phase_deg,sense_db,sense_phase_deg,sense_mode_db,drive_A_per_V,sense_A_per_V,drive_s21_db,sense_s21_db"
     )?;
     for p in &pts {
+        // Absolute transmission between 50 ohm ports, as a network analyzer measures it.
+        let s21 = transmission(&model, &setting, p.f_hz)?;
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             p.f_hz,
             p.f_hz - fc,
             db(p.drive.norm() / norm),
@@ -88,7 +91,9 @@ pub fn run(a: &Args) -> CmdResult {
             p.sense.arg().to_degrees(),
             db(p.sense_mode.norm() / norm),
             p.drive.norm(),
-            p.sense.norm()
+            p.sense.norm(),
+            s21.drive_db(),
+            s21.sense_db()
         )?;
     }
     w.flush()?;

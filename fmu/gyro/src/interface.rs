@@ -62,6 +62,14 @@ static UNITS: &[UnitDef] = &[
         offset: 0.0,
         display_units: &[],
     },
+    UnitDef::si("F", [-1, -2, 4, 2, 0, 0, 0, 0]),
+    UnitDef {
+        name: "ppm/K2",
+        exponents: [0, 0, 0, 0, -2, 0, 0, 0],
+        factor: 1e-6,
+        offset: 0.0,
+        display_units: &[],
+    },
     UnitDef {
         name: "ppm/K",
         exponents: [0, 0, 0, 0, -1, 0, 0, 0],
@@ -323,6 +331,8 @@ const DEVICE_PARAMS: &[&str] = &[
     "sense_coupling_ratio",
     "electrode_pair_angle_deg",
     "tcf_ppm_per_K",
+    "q_difference_pct",
+    "feedthrough_pickoff",
     "auto_align",
     "alpha_resolution",
 ];
@@ -353,10 +363,10 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .output()
         .description("drive loop locked (phase error below 0.1 rad, amplitude above half its calibrated value)"),
     param!("f0", 3.15e6, "Hz", "nominal resonance frequency at 300 K"),
-    param!("quality_factor", 6300.0, "quality factor of both modes"),
+    param!("quality_factor", 6300.0, "mean quality factor of the two modes at 300 K"),
     param!("split_ppm", 107.0, "as-fabricated frequency split (f2-f1)/f0 in ppm"),
     param!("misalignment_deg", 10.0, "deg", "angle of eigenmode 1 from electrode axis e_a (modal plane)"),
-    param!("q_mismatch_ppm", 0.0, "damping mismatch 2 dc/c in ppm"),
+    param!("q_mismatch_ppm", 0.0, "damping mismatch 2 dc/c along the electrode axes in ppm (positive: axis a has the higher Q)"),
     param!("cross_damping_ppm", 0.0, "cross-damping c12/c in ppm"),
     param!("angular_gain", 0.876, "angular gain A_g of the Coriolis coupling"),
     param!("effective_mass", 20e-9, "kg", "effective modal mass"),
@@ -423,6 +433,15 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
         .display_unit("nA/(deg/s)")
         .depends_on(DEVICE_PARAMS)
         .description("in-phase sense current per rad/s, calibrated at initialization at the operating point"),
+    param!("tcf2_ppm_per_K2", 0.0, "ppm/K2", "mean quadratic temperature coefficient of frequency"),
+    param!("split_tc_ppm_per_K", 0.0, "ppm/K", "linear temperature coefficient of the split (ppm of f0 per K)"),
+    param!("split_tc2_ppm_per_K2", gyro::params::DEFAULT_SPLIT_TC2, "ppm/K2", "quadratic temperature coefficient of the split (default fitted to Fig. 6: 6 ppm over -40..+100 degC, largest at 300 K)"),
+    param!("q_tc_ppm_per_K", gyro::params::DEFAULT_Q_TC, "ppm/K", "temperature coefficient of both modes' Q (default fitted to Fig. 6: 2.2 % over -40..+100 degC)"),
+    param!("q_difference_pct", gyro::params::DEFAULT_Q_DIFFERENCE_PCT, "(Q1 - Q2)/Q of the eigenmodes in percent (default fitted to Fig. 6's 3.2 %; eigenmode 1, the drive mode, the higher)"),
+    param!("damping_axis_offset_deg", 0.0, "deg", "angle of the modal damping axes from the eigen axes (0: the damping follows the eigenmodes; non-zero: a cross-damping study)"),
+    param!("static_capacitance", gyro::params::DEFAULT_STATIC_CAPACITANCE, "F", "BVD static capacitance C0 of one electrode pair (an estimate from the paper's geometry, not measured)"),
+    param!("feedthrough_sense", gyro::params::DEFAULT_FEEDTHROUGH_SENSE, "F", "drive-to-sense feedthrough capacitance (a stated level; zero-rate output in quadrature, and in phase through the tuning feedback voltage)"),
+    param!("feedthrough_pickoff", gyro::params::DEFAULT_FEEDTHROUGH_PICKOFF, "F", "drive-to-pickoff feedthrough capacitance (a stated level)"),
 ];
 
 impl FmuModel for EigenGyro {
