@@ -53,7 +53,7 @@
 //! average (as a peak, 0.593 nJ would give 34.9 (deg/h)/√Hz); the model's operating point
 //! (90 mV, 1082 Ω, Q 6300) gives ≈ 0.6 nJ time-averaged, 1.2 nJ peak.
 
-use crate::calibrate::{calibrate_quantized, Calibration};
+use crate::calibrate::{calibrate_interface, Calibration};
 use crate::device::{DeviceModel, Gyroscope, Ports, Resonator, Setting};
 use crate::error::GyroError;
 use crate::response::demodulate;
@@ -76,6 +76,8 @@ pub struct Conditions {
     pub sense_phase_deg: f64,
     /// Step of the eigenmode coefficients (`0` = exact), as the paper's potentiometers.
     pub alpha_resolution: f64,
+    /// Step of the tuning gain (`0` = exact).
+    pub tuning_gain_resolution: f64,
 }
 
 impl Default for Conditions {
@@ -85,6 +87,7 @@ impl Default for Conditions {
             temperature: crate::params::T_REF,
             sense_phase_deg: 0.0,
             alpha_resolution: 0.0,
+            tuning_gain_resolution: 0.0,
         }
     }
 }
@@ -292,7 +295,7 @@ pub struct Figures {
 pub fn analyze(gyro: &Gyroscope, c: &Conditions) -> Result<Figures, GyroError> {
     c.validate()?;
     let model = gyro.model(c.temperature)?;
-    let cal = calibrate_quantized(&model, c.alpha_resolution)?;
+    let cal = calibrate_interface(&model, c.alpha_resolution, c.tuning_gain_resolution)?;
     let modes = Modes::new(model.mass(), model.stiffness())?;
     let w = modes.omega()?;
     let sh = modes.shapes();

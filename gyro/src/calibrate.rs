@@ -194,6 +194,17 @@ pub fn calibrate_quantized(
     calibrate_with(model, alpha_resolution, |g| g)
 }
 
+/// As [`calibrate_quantized`], with the tuning gain applied on the grid of step
+/// `gain_resolution` as well (`0` = exact): what the interface of `Electronics` sets.
+pub fn calibrate_interface(
+    model: &DeviceModel,
+    alpha_resolution: f64,
+    gain_resolution: f64,
+) -> Result<Calibration, GyroError> {
+    GyroError::check_non_negative("tuning_gain_resolution", gain_resolution)?;
+    calibrate_with(model, alpha_resolution, |g| quantize(g, gain_resolution))
+}
+
 /// The grid neighbours `(below, above)` of `alpha` on the grid of step `resolution` (both
 /// `alpha` itself when it lies on the grid or the resolution is 0).
 pub fn grid_neighbours(alpha: f64, resolution: f64) -> [f64; 2] {

@@ -257,7 +257,7 @@ pub const PARAMETERS: &[Parameter] = &[
         Parameter,
         "alpha_resolution",
         "",
-        "step of the eigenmode coefficients (0 = exact)",
+        "step of the eigenmode coefficients (0 = exact; default 1/200, fitted to the paper's ~35 dB quadrature reduction)",
         gyro.electronics.alpha_resolution
     ),
     Parameter {
@@ -391,6 +391,13 @@ pub const PARAMETERS: &[Parameter] = &[
     ),
     real!(
         Parameter,
+        "tuning_gain_resolution",
+        "",
+        "step of the tuning gain (0 = exact; default 2^-27, a stated level)",
+        gyro.electronics.tuning_gain_resolution
+    ),
+    real!(
+        Parameter,
         "feedthrough_pickoff",
         "F",
         "drive-to-pickoff feedthrough capacitance (a stated level)",
@@ -510,6 +517,7 @@ impl Config {
             temperature: self.inputs.temperature,
             sense_phase_deg: self.gyro.electronics.sense_phase_deg,
             alpha_resolution: self.gyro.electronics.alpha_resolution,
+            tuning_gain_resolution: self.gyro.electronics.tuning_gain_resolution,
         }
     }
 

@@ -68,9 +68,24 @@ pub struct Electronics {
     pub start_locked: bool,
     /// Apply the closed-form eigenmode coefficients and tuning gain at initialization.
     pub auto_align: bool,
-    /// Step of the eigenmode coefficients (0 = exact).
+    /// Step of the eigenmode coefficients (0 = exact). Default
+    /// [`DEFAULT_ALPHA_RESOLUTION`], fitted to the paper's quadrature reduction.
     pub alpha_resolution: f64,
+    /// Step of the tuning gain (0 = exact). Default [`DEFAULT_TUNING_GAIN_RESOLUTION`], a
+    /// stated level.
+    pub tuning_gain_resolution: f64,
 }
+
+/// Default `alpha_resolution`, **fitted**: 1/200, the step at which the default device's
+/// quadrature reduction (RMS over the quantization cell, [`analysis`](crate::analysis)) is
+/// 35.7 dB, the paper's "~35 dB" — the resolution of the paper's potentiometers is not
+/// given, this is what its figure implies. Finer steps give more (6 dB per halving).
+pub const DEFAULT_ALPHA_RESOLUTION: f64 = 0.005;
+
+/// Default `tuning_gain_resolution`, a **stated level**: a 28-bit signed coefficient over
+/// the ±0.5 range of the `tuning_gain` input, `2⁻²⁷` ≈ 7.5e-9, which leaves at most
+/// `2⁻²⁸` ≈ 0.002 ppm of split (`Δf/f = Δg/2`). The paper's FPGA word length is not given.
+pub const DEFAULT_TUNING_GAIN_RESOLUTION: f64 = 1.0 / 134_217_728.0;
 
 impl Default for Electronics {
     fn default() -> Self {
@@ -80,7 +95,8 @@ impl Default for Electronics {
             sense_phase_deg: 0.0,
             start_locked: true,
             auto_align: true,
-            alpha_resolution: 0.0,
+            alpha_resolution: DEFAULT_ALPHA_RESOLUTION,
+            tuning_gain_resolution: DEFAULT_TUNING_GAIN_RESOLUTION,
         }
     }
 }
@@ -105,7 +121,8 @@ impl Electronics {
             });
         }
         GyroError::check_finite("sense_phase_deg", self.sense_phase_deg)?;
-        GyroError::check_non_negative("alpha_resolution", self.alpha_resolution)
+        GyroError::check_non_negative("alpha_resolution", self.alpha_resolution)?;
+        GyroError::check_non_negative("tuning_gain_resolution", self.tuning_gain_resolution)
     }
 }
 

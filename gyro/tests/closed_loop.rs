@@ -223,8 +223,11 @@ fn rate_estimate_is_linear_from_1_to_1000_dps() {
 
 #[test]
 fn quadrature_estimate_zero_when_aligned_and_as_predicted_when_not() {
-    let g = Gyro::new(config(Fidelity::Envelope), Inputs::default()).unwrap();
-    // Aligned: only the feedthrough's quadrature (module docs of `device`), as predicted.
+    // Aligned with exact coefficients: only the feedthrough's quadrature (module docs of
+    // `device`), as predicted.
+    let mut exact = config(Fidelity::Envelope);
+    exact.electronics.alpha_resolution = 0.0;
+    let g = Gyro::new(exact, Inputs::default()).unwrap();
     let zq = predicted_zro(&g).1;
     assert!((g.outputs().quadrature_estimate - zq).abs() < 1e-9 * zq.abs().max(1.0));
     let c_fs = g.config().device.feedthrough_sense;
@@ -295,10 +298,8 @@ fn tuning_moves_the_locked_drive_frequency_as_the_stiffness_predicts() {
         // the drive: the frequency-domain resonance, which the feedthrough's
         // ω C_fp V_d / (V_d / R_m) ≈ 2e-4 rad of phase moves by ≈ f/(2Q) · 2e-4 ≈ 0.05 Hz
         // from the natural frequency.
-        let setting = Setting {
-            tuning_gain: gain,
-            ..g.applied()
-        };
+        // The setting in use: the coefficients and the gain on their grids.
+        let setting = g.applied();
         let cal = calibrate(&model).unwrap();
         let op = OperatingPoint::new(&model, setting, &cal).unwrap();
         let lock = op.omega_drive / TAU;

@@ -2,7 +2,7 @@
 
 use super::{CmdResult, SetArgs};
 use gyro::analysis::{sweep, OperatingPoint};
-use gyro::calibrate::calibrate_quantized;
+use gyro::calibrate::calibrate_interface;
 use gyro::transmission::transmission;
 use gyro::{Gyroscope, Setting};
 use std::io::Write;
@@ -50,7 +50,7 @@ pub fn run(a: &Args) -> CmdResult {
     let gyro = Gyroscope::new(*cfg.device())?;
     let c = &cfg.conditions();
     let model = gyro.model(c.temperature)?;
-    let cal = calibrate_quantized(&model, c.alpha_resolution)?;
+    let cal = calibrate_interface(&model, c.alpha_resolution, c.tuning_gain_resolution)?;
     let setting = match a.state {
         State::Fabricated => Setting::FABRICATED,
         State::Eigenmode => Setting {

@@ -335,6 +335,7 @@ const DEVICE_PARAMS: &[&str] = &[
     "feedthrough_pickoff",
     "auto_align",
     "alpha_resolution",
+    "tuning_gain_resolution",
 ];
 
 const SPLIT_KNOWNS: &[&str] = &["alpha_in", "alpha_out", "tuning_gain", "temperature"];
@@ -379,7 +380,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
     param!("sense_phase_deg", 0.0, "deg", "phase shift of the sense demodulation"),
     flag!("start_locked", true, "start at the steady operating point (PLL locked, envelopes settled)"),
     flag!("auto_align", true, "apply the closed-form eigenmode coefficients and tuning gain at initialization"),
-    param!("alpha_resolution", 0.0, "step of the eigenmode coefficients (0 = exact), like the paper's potentiometers"),
+    param!("alpha_resolution", gyro::electronics::DEFAULT_ALPHA_RESOLUTION, "step of the eigenmode coefficients (0 = exact), like the paper's potentiometers; the default 1/200 is fitted to the paper's ~35 dB quadrature reduction"),
     V::enumeration("fidelity", &FIDELITY, |m| match m.config.gyro.fidelity {
         Fidelity::Envelope => 1,
         Fidelity::Carrier => 2,
@@ -441,6 +442,7 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
     param!("damping_axis_offset_deg", 0.0, "deg", "angle of the modal damping axes from the eigen axes (0: the damping follows the eigenmodes; non-zero: a cross-damping study)"),
     param!("static_capacitance", gyro::params::DEFAULT_STATIC_CAPACITANCE, "F", "BVD static capacitance C0 of one electrode pair (an estimate from the paper's geometry, not measured)"),
     param!("feedthrough_sense", gyro::params::DEFAULT_FEEDTHROUGH_SENSE, "F", "drive-to-sense feedthrough capacitance (a stated level; zero-rate output in quadrature, and in phase through the tuning feedback voltage)"),
+    param!("tuning_gain_resolution", gyro::electronics::DEFAULT_TUNING_GAIN_RESOLUTION, "step of the tuning gain (0 = exact; default 2^-27, a 28-bit coefficient over +-0.5: a stated level)"),
     param!("feedthrough_pickoff", gyro::params::DEFAULT_FEEDTHROUGH_PICKOFF, "F", "drive-to-pickoff feedthrough capacitance (a stated level)"),
 ];
 

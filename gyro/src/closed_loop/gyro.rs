@@ -8,7 +8,7 @@ use super::model::{
     CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_quantized, quantize};
+use crate::calibrate::{calibrate_interface, quantize};
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, Loop, PllGains};
@@ -135,14 +135,14 @@ impl Gyro {
         }
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
-        let cal = calibrate_quantized(&model, el.alpha_resolution)?;
+        let cal = calibrate_interface(&model, el.alpha_resolution, el.tuning_gain_resolution)?;
         let setting = if el.auto_align {
             cal.setting
         } else {
             Setting {
                 alpha_in: quantize(inputs.alpha_in, el.alpha_resolution),
                 alpha_out: quantize(inputs.alpha_out, el.alpha_resolution),
-                tuning_gain: inputs.tuning_gain,
+                tuning_gain: quantize(inputs.tuning_gain, el.tuning_gain_resolution),
             }
         };
         let op = OperatingPoint::new(&model, setting, &cal)?;
@@ -151,6 +151,7 @@ impl Gyro {
             temperature: inputs.temperature,
             sense_phase_deg: el.sense_phase_deg,
             alpha_resolution: el.alpha_resolution,
+            tuning_gain_resolution: el.tuning_gain_resolution,
         };
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
@@ -359,11 +360,12 @@ impl Gyro {
         if self.config.electronics.auto_align {
             self.cal.setting
         } else {
-            let r = self.config.electronics.alpha_resolution;
+            let el = &self.config.electronics;
+            let r = el.alpha_resolution;
             Setting {
                 alpha_in: quantize(u.alpha_in, r),
                 alpha_out: quantize(u.alpha_out, r),
-                tuning_gain: u.tuning_gain,
+                tuning_gain: quantize(u.tuning_gain, el.tuning_gain_resolution),
             }
         }
     }

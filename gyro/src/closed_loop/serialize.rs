@@ -52,6 +52,7 @@ impl Gyro {
         w.u8(u8::from(e.start_locked));
         w.u8(u8::from(e.auto_align));
         w.f64(e.alpha_resolution);
+        w.f64(e.tuning_gain_resolution);
         w.u8(self.config.fidelity.index());
         w.f64(self.config.rtol);
         let nz = &self.config.noise;
@@ -153,6 +154,7 @@ impl Gyro {
             start_locked: r.bool("start_locked")?,
             auto_align: r.bool("auto_align")?,
             alpha_resolution: f(&mut r, "alpha_resolution")?,
+            tuning_gain_resolution: f(&mut r, "tuning_gain_resolution")?,
         };
         let fidelity = Fidelity::from_index(r.index("fidelity", 2)?).unwrap_or_default();
         let rtol = f(&mut r, "rtol")?;
