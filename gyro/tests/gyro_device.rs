@@ -380,3 +380,32 @@ fn quantized_calibration_rejects_bad_resolution() {
     assert!(calibrate_quantized(&model, -1.0).is_err());
     assert!(calibrate_quantized(&model, f64::NAN).is_err());
 }
+
+/// The quadrature reduction at a resolution is the RMS over the quantization cell: at the
+/// default 1/200 the paper's ~35 dB (32..38), monotone in the resolution (6 dB per halving
+/// to within the cell rule's O(r) terms), and the floating-point limit for exact
+/// coefficients.
+#[test]
+fn quadrature_reduction_is_monotone_in_the_resolution() {
+    let g = default_gyro();
+    let qr = |r: f64| {
+        analyze(
+            &g,
+            &Conditions {
+                alpha_resolution: r,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .quadrature_reduction_db
+    };
+    let default = qr(gyro::electronics::DEFAULT_ALPHA_RESOLUTION);
+    assert!((32.0..=38.0).contains(&default), "{default}");
+    let steps = [0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125];
+    let curve: Vec<f64> = steps.iter().map(|&r| qr(r)).collect();
+    for w in curve.windows(2) {
+        // Halving the step: E|Z|² ∝ r², +6.02 dB.
+        assert!((w[1] - w[0] - 6.02).abs() < 0.5, "{curve:?}");
+    }
+    assert!(qr(0.0) > 200.0);
+}
