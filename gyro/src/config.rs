@@ -11,6 +11,7 @@ use crate::closed_loop::{Fidelity, GyroConfig, Inputs};
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError};
 use crate::params::DeviceParams;
+use crate::servo::ModeMatching;
 
 /// Everything a named parameter or input can set.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -403,6 +404,42 @@ pub const PARAMETERS: &[Parameter] = &[
         "drive-to-pickoff feedthrough capacitance (a stated level)",
         gyro.device.feedthrough_pickoff
     ),
+    Parameter {
+        name: "mode_matching",
+        role: Role::Parameter,
+        kind: Kind::Enumeration(ModeMatching::ITEMS),
+        unit: "",
+        description: "mode-matching servo: off (the tuning gain stays as calibrated) or servo (pilot tone and lock-in keep the modes matched)",
+        get: |c| f64::from(c.gyro.servo.mode.index()),
+        set: |c, v| {
+            c.gyro.servo.mode = if v == 1.0 {
+                ModeMatching::Servo
+            } else {
+                ModeMatching::Off
+            }
+        },
+    },
+    real!(
+        Parameter,
+        "servo_pilot_hz",
+        "Hz",
+        "modulation frequency of the servo's pilot tone",
+        gyro.servo.pilot_hz
+    ),
+    real!(
+        Parameter,
+        "servo_pilot_amplitude",
+        "",
+        "amplitude of the servo's pilot stiffness relative to k (1e-7: 65 deg/s in the quadrature channel)",
+        gyro.servo.pilot_amplitude
+    ),
+    real!(
+        Parameter,
+        "servo_bandwidth_hz",
+        "Hz",
+        "closed-loop bandwidth of the mode-matching servo (below a quarter of the pilot frequency)",
+        gyro.servo.bandwidth_hz
+    ),
 ];
 
 /// The names of [`PARAMETERS`], in table order.
@@ -526,6 +563,7 @@ impl Config {
         self.gyro.device.validate()?;
         self.gyro.electronics.validate(self.gyro.device.f0)?;
         self.gyro.noise.validate()?;
+        self.gyro.servo.validate()?;
         self.inputs.validate()?;
         self.conditions().validate()
     }

@@ -165,8 +165,14 @@ pub(crate) mod idx {
     /// `∫ I_s dτ` at `INT`, `∫ Q_s dτ` at `INT + 1` (reset at every communication point):
     /// the exact step means of the rate and quadrature estimates.
     pub const INT: usize = 10;
+    /// The mode-matching servo's lock-in (zero derivatives without the servo): the low-pass
+    /// part of the in-phase sense current (the high-pass input is `I_s` minus it), and the
+    /// integral over the current communication step of the demodulated high-pass signal.
+    pub const HP: usize = 12;
+    /// See [`HP`].
+    pub const LOCKIN: usize = 13;
     /// First mechanical state.
-    pub const MECH: usize = 12;
+    pub const MECH: usize = 14;
 }
 
 /// The electronics constants inside one step.

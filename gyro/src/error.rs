@@ -333,6 +333,18 @@ pub enum GyroError {
         /// The scale factor found.
         value: f64,
     },
+    /// The mode-matching servo's pilot does not reach the rate channel at the operating
+    /// point (no loop gain).
+    #[error(
+        "mode_matching = servo: the pilot's in-phase response changes by {slope} A per unit          tuning gain at the operating point, no signal to servo on"
+    )]
+    NoServoSignal {
+        /// `∂I_s/∂g` found.
+        slope: f64,
+    },
+    /// The servo runs in the envelope fidelity only.
+    #[error("mode_matching = servo needs fidelity = envelope")]
+    ServoNeedsEnvelope,
     /// The seed of the noise sources does not travel exactly as an `f64`.
     #[error("parameter `seed` = {value}: must lie in [0, 2^53]")]
     SeedTooLarge {

@@ -82,6 +82,7 @@ pub mod noise_model;
 pub mod params;
 pub mod response;
 mod serial;
+pub mod servo;
 pub mod temperature;
 pub mod transmission;
 

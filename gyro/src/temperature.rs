@@ -21,7 +21,9 @@
 //! the split; `q_variation_pct` the larger of the two modes' `(max − min)/mean` of Q;
 //! `q_difference_pct_max` the largest `|Q_d − Q_s| / ((Q_d + Q_s)/2)`.
 
+use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::calibrate;
+use crate::closed_loop::{Gyro, GyroConfig, Input, Inputs};
 use crate::device::{Gyroscope, Setting};
 use crate::error::GyroError;
 use crate::params::T_REF;
@@ -167,6 +169,105 @@ pub fn temperature_sweep(
         q_difference_pct_max,
         insertion_loss_variation_db: il_hi - il_lo,
         points: pts,
+    })
+}
+
+/// One sample of a temperature ramp of the closed loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampSample {
+    /// Time (s).
+    pub time: f64,
+    /// Die temperature (°C).
+    pub temperature_c: f64,
+    /// Drive–sense split of the tuned device (ppm of `f₀`; the modal split, a magnitude).
+    pub split_ppm: f64,
+    /// Tuning gain in use.
+    pub tuning_gain: f64,
+    /// Step-averaged rate estimate (rad/s).
+    pub rate_estimate_mean: f64,
+}
+
+/// A temperature ramp of the closed loop and its drifts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ramp {
+    /// The samples, one per `record_every` steps.
+    pub samples: Vec<RampSample>,
+    /// Largest split over the ramp (ppm).
+    pub split_ppm_max: f64,
+    /// Change of the zero-rate output from the first to the last 5 % of the ramp (deg/h).
+    pub bias_drift_dph: f64,
+    /// Change of the scale factor at the operating point from the start to the end of the
+    /// ramp, by analysis of the device at the end temperature with the setting then in use,
+    /// relative to the calibrated one (%).
+    pub scale_factor_drift_pct: f64,
+}
+
+/// Run `config` (zero rate) from `from_c` to `to_c` (°C) over `duration` seconds, the
+/// temperature set at every communication step `h` (a staircase of `h`; the step sizes of
+/// the PLL and filters are far below the ramp's), calibrated at `from_c`.
+pub fn temperature_ramp(
+    config: &GyroConfig,
+    from_c: f64,
+    to_c: f64,
+    duration: f64,
+    h: f64,
+    record_every: usize,
+) -> Result<Ramp, GyroError> {
+    GyroError::check_positive("duration", duration)?;
+    GyroError::check_positive("step", h)?;
+    let t0 = from_c + CELSIUS;
+    let inputs = Inputs {
+        temperature: t0,
+        ..Inputs::default()
+    };
+    let mut g = Gyro::new(config.clone(), inputs)?;
+    let steps = (duration / h).round().max(1.0) as usize;
+    let f0 = config.device.f0;
+    let mut samples = Vec::with_capacity(steps / record_every.max(1) + 1);
+    let mut split_max: f64 = 0.0;
+    let edge = (steps / 20).max(1);
+    let (mut first, mut last) = (0.0, 0.0);
+    for k in 0..steps {
+        let t = (k as f64 + 0.5) * h;
+        let temp = t0 + (to_c - from_c) * (t / duration);
+        g.set_input(Input::Temperature, temp)?;
+        g.advance(h)?;
+        let o = g.outputs();
+        let split = o.frequency_split / f0 * 1e6;
+        split_max = split_max.max(split.abs());
+        if k < edge {
+            first += o.rate_estimate_mean / edge as f64;
+        }
+        if k >= steps - edge {
+            last += o.rate_estimate_mean / edge as f64;
+        }
+        if k % record_every.max(1) == 0 || k + 1 == steps {
+            samples.push(RampSample {
+                time: g.time(),
+                temperature_c: temp - CELSIUS,
+                split_ppm: split,
+                tuning_gain: o.servo_tuning_gain,
+                rate_estimate_mean: o.rate_estimate_mean,
+            });
+        }
+    }
+    // The scale factor the device has at the end with the setting in use.
+    let end = to_c + CELSIUS;
+    let model = Gyroscope::new(config.device)?.model(end)?;
+    let cal = calibrate(&model)?;
+    let op = OperatingPoint::new(&model, g.applied(), &cal)?;
+    let cond = Conditions {
+        temperature: end,
+        sense_phase_deg: config.electronics.sense_phase_deg,
+        ..Conditions::default()
+    };
+    let sf_end = op.scale_factor(&cond)?;
+    let sf0 = g.calibration().scale_factor;
+    Ok(Ramp {
+        samples,
+        split_ppm_max: split_max,
+        bias_drift_dph: (last - first).to_degrees() * 3600.0,
+        scale_factor_drift_pct: 100.0 * (sf_end / sf0 - 1.0),
     })
 }
 

@@ -97,7 +97,24 @@ static FIDELITY: EnumType = EnumType {
     ],
 };
 
-static ENUM_TYPES: &[&EnumType] = &[&FIDELITY];
+static MODE_MATCHING: EnumType = EnumType {
+    name: "ModeMatching",
+    description: Some("Mode-matching servo of the tuning gain"),
+    items: &[
+        EnumItem {
+            name: "off",
+            value: 1,
+            description: "the tuning gain stays as calibrated (or as the input sets it)",
+        },
+        EnumItem {
+            name: "servo",
+            value: 2,
+            description: "a pilot tone and a lock-in on the rate channel keep the modes matched (pilot-tone method, Ezekwe and Boser 2008)",
+        },
+    ],
+};
+
+static ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &MODE_MATCHING];
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "EigenGyro",
@@ -444,10 +461,29 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
     param!("feedthrough_sense", gyro::params::DEFAULT_FEEDTHROUGH_SENSE, "F", "drive-to-sense feedthrough capacitance (a stated level; zero-rate output in quadrature, and in phase through the tuning feedback voltage)"),
     param!("tuning_gain_resolution", gyro::electronics::DEFAULT_TUNING_GAIN_RESOLUTION, "step of the tuning gain (0 = exact; default 2^-27, a 28-bit coefficient over +-0.5: a stated level)"),
     param!("feedthrough_pickoff", gyro::params::DEFAULT_FEEDTHROUGH_PICKOFF, "F", "drive-to-pickoff feedthrough capacitance (a stated level)"),
+    V::enumeration("mode_matching", &MODE_MATCHING, |m| i32::from(m.config.gyro.servo.mode.index()) + 1)
+        .parameter(FIXED)
+        .set_integer(|m, v| match v {
+            1 | 2 => m.set_param("mode_matching", f64::from(v - 1)),
+            _ => Err(ModelError::invalid("mode_matching", v, "not a ModeMatching item (1 off, 2 servo)")),
+        })
+        .start_int(1)
+        .description("mode-matching servo: off, or servo (pilot tone at servo_pilot_hz, lock-in on the rate channel, integrator on the tuning gain; envelope fidelity)"),
+    param!("servo_pilot_hz", 20.0, "Hz", "modulation frequency of the servo's pilot tone"),
+    param!("servo_pilot_amplitude", 1e-7, "amplitude of the servo's pilot stiffness relative to k (1e-7: 65 deg/s in the quadrature channel)"),
+    param!("servo_bandwidth_hz", 2.0, "Hz", "closed-loop bandwidth of the mode-matching servo (below a quarter of the pilot frequency)"),
+    output!("rate_estimate_mean", rate_estimate_mean, "rad/s", "deg/s", "mean of rate_estimate over the last communication step (exact integral: no aliasing of the filter band when sampled once per step)"),
+    V::real("servo_state", |m| m.outputs().servo_state)
+        .output()
+        .description("mode-matching servo state: its correction to the tuning gain (0 when off)"),
+    V::real("servo_tuning_gain", |m| m.outputs().servo_tuning_gain)
+        .output()
+        .description("tuning gain in use (calibrated or input, plus the servo's correction, on the tuning-gain grid)"),
+    output!("servo_error", servo_error, "rad/s", "deg/s", "servo lock-in output over the last step in rate units, proportional to the drive-sense detuning (0 when off)"),
 ];
 
 impl FmuModel for EigenGyro {
-    const STATE_VERSION: u32 = 3;
+    const STATE_VERSION: u32 = 4;
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -641,7 +677,8 @@ mod tests {
                 }
                 (fmu::Kind::Enumeration(e), Kind::Enumeration(items)) => {
                     assert_eq!(e.start.map(|s| s - 1), Some(expect as i32), "{}", p.name);
-                    let fmu_items: Vec<&str> = FIDELITY.items.iter().map(|i| i.name).collect();
+                    let fmu_items: Vec<&str> =
+                        e.declared_type.items.iter().map(|i| i.name).collect();
                     assert_eq!(fmu_items, items.to_vec());
                 }
                 (k, kind) => panic!("{}: FMU kind {k:?} vs library {kind:?}", p.name),

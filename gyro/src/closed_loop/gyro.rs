@@ -5,7 +5,8 @@
 
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
-    CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C, CARRIER_DIM, ENVELOPE_DIM,
+    CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C, CARRIER_DIM,
+    ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::{calibrate_interface, quantize};
@@ -15,6 +16,7 @@ use crate::electronics::{idx, Loop, PllGains};
 use crate::error::{GyroError, Rule};
 use crate::noise_model::{force_factor, NoiseBank};
 use crate::params::DeviceParams;
+use crate::servo::ServoDesign;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, OdeError, Options, StepMemory, Tolerance};
 use std::f64::consts::TAU;
@@ -38,6 +40,8 @@ pub struct Calibrated {
     pub gains: PllGains,
     /// Steady pickoff amplitude at initialization (A).
     pub drive_amplitude: f64,
+    /// The mode-matching servo's constants (`None` with the servo off).
+    pub servo: Option<ServoDesign>,
 }
 
 /// The closed-loop gyroscope: parameters, state, and both fidelities.
@@ -53,6 +57,9 @@ pub struct Gyro {
     /// Mean filtered sense currents `(I_s, Q_s)` over the last communication step (A); at
     /// time 0 the initial values.
     pub(super) step_mean: [f64; 2],
+    /// The servo: its correction `δg` to the tuning gain, its last lock-in output (A), and
+    /// the pilot phase at the current time in `[0, 2π)` (all 0 with the servo off).
+    pub(super) servo: ServoState,
     pub(super) state: [f64; CARRIER_DIM],
     pub(super) integrator: Dop853,
     pub(super) propagator: ExponentialEuler<ENVELOPE_DIM>,
@@ -61,6 +68,14 @@ pub struct Gyro {
     /// The step's device matrices for the last temperature and setting seen by
     /// [`advance`](Self::advance) (derived data: not serialized, rebuilt on demand).
     pub(super) mech_cache: Option<MechCache>,
+}
+
+/// The servo's state between steps (see [`Gyro`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct ServoState {
+    pub(super) gain: f64,
+    pub(super) error: f64,
+    pub(super) phase: f64,
 }
 
 /// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
@@ -126,6 +141,7 @@ impl Gyro {
         let gyro = Gyroscope::new(config.device)?;
         config.electronics.validate(config.device.f0)?;
         config.noise.validate()?;
+        config.servo.validate()?;
         GyroError::check_range("rtol", config.rtol, RTOL_RANGE)?;
         inputs.validate()?;
         if inputs.drive_voltage <= 0.0 {
@@ -164,6 +180,24 @@ impl Gyro {
         let tau = 2.0 * p.quality_factor / omega_center;
         let gains = PllGains::design(el.pll_bandwidth_hz, tau);
         let drive_amplitude = op.pickoff.norm() * inputs.drive_voltage;
+        let servo = if config.servo.active() {
+            if config.fidelity != Fidelity::Envelope {
+                return Err(GyroError::ServoNeedsEnvelope);
+            }
+            let q_sense = p.derived(inputs.temperature).q_modes[cal.sense_mode];
+            Some(crate::servo::design(
+                &model,
+                &cal,
+                setting,
+                &config.servo,
+                inputs.drive_voltage,
+                el.sense_phase_deg,
+                el.lpf_cutoff_hz,
+                q_sense,
+            )?)
+        } else {
+            None
+        };
         let cal_out = Calibrated {
             setting,
             scale_factor,
@@ -171,6 +205,7 @@ impl Gyro {
             omega_center,
             gains,
             drive_amplitude,
+            servo,
         };
 
         // Steady operating point (also the scale of every state for the tolerances).
@@ -197,6 +232,7 @@ impl Gyro {
             state[idx::DRIVE + 1] = dphasor.1;
             state[idx::SENSE] = sr;
             state[idx::SENSE + 1] = si;
+            state[idx::HP] = sr;
             state[idx::Z] = w - omega_center;
             match config.fidelity {
                 Fidelity::Envelope => {
@@ -244,6 +280,9 @@ impl Gyro {
             // The step integrals of the sense pair: a full-scale current over a substep.
             iss * ENVELOPE_SUBSTEP_MAX,
             iss * ENVELOPE_SUBSTEP_MAX,
+            // The servo's high-pass state and lock-in integral.
+            iss,
+            iss * ENVELOPE_SUBSTEP_MAX,
         ];
         match config.fidelity {
             Fidelity::Envelope => scales.extend([xs; 4]),
@@ -285,6 +324,7 @@ impl Gyro {
             time: 0.0,
             phase_anchor: 0.0,
             step_mean: [state[idx::SENSE], state[idx::SENSE + 1]],
+            servo: ServoState::default(),
             state,
             integrator,
             propagator,
@@ -357,16 +397,27 @@ impl Gyro {
     }
 
     fn setting_for(&self, u: &Inputs) -> Setting {
-        if self.config.electronics.auto_align {
+        let el = &self.config.electronics;
+        let base = if el.auto_align {
             self.cal.setting
         } else {
-            let el = &self.config.electronics;
             let r = el.alpha_resolution;
             Setting {
                 alpha_in: quantize(u.alpha_in, r),
                 alpha_out: quantize(u.alpha_out, r),
-                tuning_gain: quantize(u.tuning_gain, el.tuning_gain_resolution),
+                tuning_gain: u.tuning_gain,
             }
+        };
+        if self.cal.servo.is_none() && el.auto_align {
+            return base;
+        }
+        // The servo's correction on top, the sum on the interface's grid.
+        Setting {
+            tuning_gain: quantize(
+                base.tuning_gain + self.servo.gain,
+                el.tuning_gain_resolution,
+            ),
+            ..base
         }
     }
 
@@ -389,7 +440,8 @@ impl Gyro {
         let theta = p.electrode_pair_angle_deg;
         let feedthrough = (p.feedthrough_pickoff, p.feedthrough_sense);
         check_feedback_loop(&eq, &setting, p.feedthrough_pickoff)?;
-        let mech = Mech::new(&eq, theta, &setting, 0.0, feedthrough);
+        let pilot = self.cal.servo.map_or(0.0, |d| d.amplitude);
+        let mech = Mech::new(&eq, theta, &setting, pilot, feedthrough);
         let force_l = match self.bank() {
             Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
                 .ok_or_else(|| brownian_damping(&self.config.device))?,
@@ -444,7 +496,13 @@ impl Gyro {
             d_inputs: d,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
-            pilot: 0.0,
+            pilot: self.cal.servo.map(|d| PilotStep {
+                amplitude: d.amplitude,
+                omega: d.omega_p,
+                phase0: self.servo.phase,
+                ref_phase: d.ref_phase,
+                omega_hp: d.omega_hp,
+            }),
             feedthrough: (
                 self.gyro.params().feedthrough_pickoff,
                 self.gyro.params().feedthrough_sense,
@@ -493,6 +551,20 @@ impl Gyro {
         self.step_mean = [y[idx::INT] / h, y[idx::INT + 1] / h];
         y[idx::INT] = 0.0;
         y[idx::INT + 1] = 0.0;
+        if let Some(d) = self.cal.servo {
+            // The servo's integrator on the step's lock-in mean (servo module docs), kept
+            // within the tuning-gain input range.
+            let e = y[idx::LOCKIN] / h;
+            let (lo, hi) = (Input::TuningGain.range().min, Input::TuningGain.range().max);
+            let base = self.setting_for(&self.inputs).tuning_gain - self.servo.gain;
+            let gain = (self.servo.gain - d.gain * e * h).clamp(lo - base, hi - base);
+            self.servo = ServoState {
+                gain,
+                error: e,
+                phase: (self.servo.phase + d.omega_p * h).rem_euclid(TAU),
+            };
+            y[idx::LOCKIN] = 0.0;
+        }
         self.state = y;
         self.time += h;
         if self.d_inputs != Inputs::ZERO {
@@ -607,7 +679,7 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), OdeError> {
         let amp_min = 0.5 * self.cal.drive_amplitude;
-        let time_varying = sys.m.d_inputs != Inputs::ZERO;
+        let time_varying = sys.m.d_inputs != Inputs::ZERO || sys.m.pilot.is_some();
         let locked = Loop::theta(y).abs() < 0.1 && y[idx::DRIVE].hypot(y[idx::DRIVE + 1]) > amp_min;
         let keep = |op: &Operator<ENVELOPE_DIM>| {
             saved.get_or_insert_with(|| op.clone());
@@ -653,6 +725,9 @@ impl Gyro {
             i_sense_inphase: is_i,
             i_sense_quadrature: is_q,
             pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
+            servo_state: self.servo.gain,
+            servo_tuning_gain: self.applied().tuning_gain,
+            servo_error: self.servo.error / sf,
             ..Outputs::default()
         };
         let Ok(mut model) = self.step_model() else {
@@ -666,8 +741,15 @@ impl Gyro {
         out.frequency_split = model.mech.split_hz();
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let (vel, _) =
-                    model.envelope_velocity(&model.mech, &self.inputs, omega, y, model.noise.force);
+                let pc = model.pilot.map_or(0.0, |p| p.phase(0.0).cos());
+                let (vel, _) = model.envelope_velocity(
+                    &model.mech,
+                    &self.inputs,
+                    omega,
+                    y,
+                    model.noise.force,
+                    pc,
+                );
                 let (s, c) = self.phase_anchor.sin_cos();
                 let rot = C::new(c, s);
                 let vd = (self.inputs.drive_voltage, self.d_inputs.drive_voltage);

@@ -6,6 +6,7 @@ use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError, Range};
 use crate::noise_model::NoiseConfig;
 use crate::params::{DeviceParams, T_REF};
+use crate::servo::ServoConfig;
 
 /// Which model of the resonator the closed loop integrates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -79,6 +80,8 @@ pub struct GyroConfig {
     pub rtol: f64,
     /// Noise sources ([`noise_model`](crate::noise_model); off by default).
     pub noise: NoiseConfig,
+    /// The mode-matching servo ([`servo`](crate::servo); off by default).
+    pub servo: ServoConfig,
 }
 
 impl Default for GyroConfig {
@@ -89,6 +92,7 @@ impl Default for GyroConfig {
             fidelity: Fidelity::Envelope,
             rtol: 1e-8,
             noise: NoiseConfig::default(),
+            servo: ServoConfig::default(),
         }
     }
 }
@@ -295,4 +299,13 @@ pub struct Outputs {
     pub frequency_split: f64,
     /// Drive loop locked.
     pub pll_locked: bool,
+    /// The mode-matching servo's state: the correction `δg` it adds to the calibrated (or
+    /// input) tuning gain (0 with the servo off).
+    pub servo_state: f64,
+    /// The tuning gain in use (calibrated or input, plus the servo's correction, on the
+    /// tuning-gain grid).
+    pub servo_tuning_gain: f64,
+    /// The servo's lock-in output over the last step in rate units (rad/s; 0 when off):
+    /// proportional to the drive–sense detuning.
+    pub servo_error: f64,
 }

@@ -35,14 +35,19 @@ pub(super) struct Mech {
     pub(super) c: [[f64; 2]; 2],
     pub(super) g: [[f64; 2]; 2],
     pub(super) k: [[f64; 2]; 2],
-    /// `K − k_ref (g u_in + p v_p) u_outᵀ / (1 − ε)`: the envelope's stiffness.
+    /// `K − g k_ref u_in u_outᵀ / (1 − ε)`: the envelope's stiffness without the pilot.
     pub(super) kg: [[f64; 2]; 2],
-    /// Drive force per volt of `V_d`, `η_d (u_in + k_p C_fp v_p) / (1 − ε)` (envelope).
+    /// The pilot's stiffness at its amplitude `p₀`, `p₀ k_ref v_p u_outᵀ / (1 − ε)`.
+    pub(super) kp: [[f64; 2]; 2],
+    /// Drive force per volt of `V_d`, `η_d u_in / (1 − ε)` (envelope).
     pub(super) b: [f64; 2],
+    /// The pilot's drive force per volt at `p₀` (its displacement signal carries
+    /// `C_fp V_d`), `η_d k_p C_fp v_p / (1 − ε)`, `k_p = p₀ k_ref / η_d²`.
+    pub(super) bp: [f64; 2],
     /// Drive force per volt on the drive pair, `η_d u_in` (carrier).
     pub(super) b_raw: [f64; 2],
-    /// Force per coulomb of the integrated pickoff current `w`, `η_d (k_fb u_in + k_p v_p)`
-    /// (carrier).
+    /// Force per coulomb of the integrated pickoff current `w`, `η_d k_fb u_in` (carrier; no
+    /// pilot there).
     pub(super) fb: [f64; 2],
     pub(super) cd: [f64; 2],
     pub(super) cs: [f64; 2],
@@ -56,7 +61,8 @@ pub(super) struct Mech {
 }
 
 impl Mech {
-    /// The step's mechanics for a setting and the pilot gain `pilot` (relative to `k_ref`);
+    /// The step's mechanics for a setting and the pilot amplitude `pilot` (relative to
+    /// `k_ref`, applied as `cos(ω_p t)` times it by the envelope right-hand side);
     /// `cfp`, `cfs` the feedthrough capacitances. The caller has checked `1 − ε > 0`
     /// ([`DeviceModel::feedthrough`](crate::device::DeviceModel::feedthrough)).
     pub(super) fn new(
@@ -78,9 +84,9 @@ impl Mech {
             s.tuning_gain * eq.k_ref * loop_gain,
             pilot * eq.k_ref * loop_gain,
         );
-        let kg = std::array::from_fn(|i| {
-            std::array::from_fn(|j| eq.k[i][j] - (gk * u_in[i] + pk * v_p[i]) * u_out[j])
-        });
+        let kg =
+            std::array::from_fn(|i| std::array::from_fn(|j| eq.k[i][j] - gk * u_in[i] * u_out[j]));
+        let kp = std::array::from_fn(|i| std::array::from_fn(|j| pk * v_p[i] * u_out[j]));
         let drive_p = k_p * cfp;
         Mech {
             m: eq.m,
@@ -88,9 +94,11 @@ impl Mech {
             g: eq.g,
             k: eq.k,
             kg,
-            b: std::array::from_fn(|i| eq.eta_d * (u_in[i] + drive_p * v_p[i]) * loop_gain),
+            kp,
+            b: std::array::from_fn(|i| eq.eta_d * u_in[i] * loop_gain),
+            bp: std::array::from_fn(|i| eq.eta_d * drive_p * v_p[i] * loop_gain),
             b_raw: [eq.eta_d * u_in[0], eq.eta_d * u_in[1]],
-            fb: std::array::from_fn(|i| eq.eta_d * (k_fb * u_in[i] + k_p * v_p[i])),
+            fb: std::array::from_fn(|i| eq.eta_d * k_fb * u_in[i]),
             cd: [eq.eta_d * u_out[0], eq.eta_d * u_out[1]],
             cs: [eq.eta_s * s_out[0], eq.eta_s * s_out[1]],
             k_fb,
@@ -146,14 +154,37 @@ pub(super) struct StepModel {
     pub(super) d_inputs: Inputs,
     pub(super) phase_anchor: f64,
     pub(super) theta_deg: f64,
-    /// The servo's pilot gain in this step (0 without the servo).
-    pub(super) pilot: f64,
+    /// The servo's pilot in this step (`None` without the servo).
+    pub(super) pilot: Option<PilotStep>,
     /// `(C_fp, C_fs)` (F).
     pub(super) feedthrough: (f64, f64),
     /// `√(4 k_B T / h) L`, `L Lᵀ = C`: force envelope per unit deviate (zero without noise).
     pub(super) force_l: [[f64; 2]; 2],
     /// Noise held over the current grid interval (zero without noise).
     pub(super) noise: NoiseTerms,
+}
+
+/// The mode-matching servo's pilot and lock-in within one step ([`servo`](crate::servo)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PilotStep {
+    /// Pilot amplitude `p₀` (the one [`Mech`] was built with).
+    pub(super) amplitude: f64,
+    /// `ω_p` (rad/s).
+    pub(super) omega: f64,
+    /// Pilot phase at the step's start, in `[0, 2π)`.
+    pub(super) phase0: f64,
+    /// Reference phase of the lock-in (rad).
+    pub(super) ref_phase: f64,
+    /// Corner of the lock-in's high-pass (rad/s).
+    pub(super) omega_hp: f64,
+}
+
+impl PilotStep {
+    /// The pilot phase at `τ` into the step.
+    #[inline]
+    pub(super) fn phase(&self, tau: f64) -> f64 {
+        self.phase0 + self.omega * tau
+    }
 }
 
 /// The noise inputs of one grid interval in model units.
@@ -220,14 +251,26 @@ impl StepModel {
             tuning_gain: u.tuning_gain,
         });
         match self.gyro.eq2(u.temperature) {
-            Ok(eq) => Mech::new(&eq, self.theta_deg, &s, self.pilot, self.feedthrough),
+            Ok(eq) => Mech::new(
+                &eq,
+                self.theta_deg,
+                &s,
+                self.pilot_amplitude(),
+                self.feedthrough,
+            ),
             // Inputs are validated at both ends of the step; a failure in between cannot
             // happen for linear interpolation, but keep the step's start model if it did.
             Err(_) => self.mech,
         }
     }
 
-    /// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`.
+    /// The pilot amplitude (0 without the servo).
+    pub(super) fn pilot_amplitude(&self) -> f64 {
+        self.pilot.map_or(0.0, |p| p.amplitude)
+    }
+
+    /// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`, with the
+    /// pilot at `pc = cos(ω_p t)` of its amplitude (0 without it).
     #[inline]
     pub(super) fn envelope_velocity(
         &self,
@@ -236,6 +279,7 @@ impl StepModel {
         omega: f64,
         y: &[f64],
         f: [C; 2],
+        pc: f64,
     ) -> ([C; 2], [C; 2]) {
         let q = [
             C::new(y[idx::MECH], y[idx::MECH + 1]),
@@ -243,15 +287,24 @@ impl StepModel {
         ];
         let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
         let mut b = [[C::ZERO; 2]; 2];
+        let (mut kg, mut bd) = (mech.kg, mech.b);
+        if pc != 0.0 {
+            for i in 0..2 {
+                bd[i] += pc * mech.bp[i];
+                for j in 0..2 {
+                    kg[i][j] -= pc * mech.kp[i][j];
+                }
+            }
+        }
         let mut r = [
-            C::new(mech.b[0] * u.drive_voltage, 0.0) + f[0],
-            C::new(mech.b[1] * u.drive_voltage, 0.0) + f[1],
+            C::new(bd[0] * u.drive_voltage, 0.0) + f[0],
+            C::new(bd[1] * u.drive_voltage, 0.0) + f[1],
         ];
         for i in 0..2 {
             for j in 0..2 {
                 let mij = if i == j { mech.m } else { 0.0 };
                 b[i][j] = C::new(cr(i, j), if i == j { 2.0 * omega * mech.m } else { 0.0 });
-                let d = C::new(mech.kg[i][j] - omega * omega * mij, omega * cr(i, j));
+                let d = C::new(kg[i][j] - omega * omega * mij, omega * cr(i, j));
                 r[i] = r[i] - d * q[j];
             }
         }
@@ -342,11 +395,25 @@ impl OdeSystem for EnvelopeOde<'_> {
         let mech = s.mech_at(&u);
         let theta = Loop::theta(y);
         let omega = e.omega_at(y, theta);
-        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force);
+        let phase = s.pilot.map(|p| p.phase(tau));
+        let pc = phase.map_or(0.0, f64::cos);
+        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force, pc);
         let (d, sv) = mech.envelope_currents(vel, omega, u.drive_voltage, s.d_inputs.drive_voltage);
         let sv = sv + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);
         e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, dydt);
+        // The servo's lock-in: high-pass the filtered in-phase channel, demodulate it.
+        match (s.pilot, phase) {
+            (Some(p), Some(ph)) => {
+                let hp = y[idx::SENSE] - y[idx::HP];
+                dydt[idx::HP] = p.omega_hp * hp;
+                dydt[idx::LOCKIN] = hp * (ph + p.ref_phase).cos();
+            }
+            _ => {
+                dydt[idx::HP] = 0.0;
+                dydt[idx::LOCKIN] = 0.0;
+            }
+        }
         dydt[idx::MECH] = dq[0].re;
         dydt[idx::MECH + 1] = dq[0].im;
         dydt[idx::MECH + 2] = dq[1].re;
@@ -460,12 +527,14 @@ impl CarrierLoopOde {
         dydt[idx::MECH..idx::MECH + 2].copy_from_slice(&v);
         dydt[idx::MECH + 2..idx::MECH + 4].copy_from_slice(&acc);
         dydt[idx::MECH + 4] = id;
+        // No servo in the carrier fidelity (refused at initialization).
+        dydt[idx::HP..idx::LOCKIN + 1].copy_from_slice(&[0.0, 0.0]);
     }
 }
 
 /// The mechanical coefficients of the carrier right-hand side at given inputs, divided by
 /// the modal mass once (`M = m I`), so that `v' = (F_n + η_d u_in V_d cos φ + f_w w − (C + Ω G)
-/// v − K q) / m` (`f_w = η_d (k_fb u_in + k_p v_p)`) costs no division per evaluation.
+/// v − K q) / m` (`f_w = η_d k_fb u_in`) costs no division per evaluation.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct HeldMech {
     /// `(C + Ω G) / m`.

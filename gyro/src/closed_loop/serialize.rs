@@ -1,7 +1,7 @@
 //! Saving and restoring a [`Gyro`] ([`Gyro::serialize`], [`Gyro::deserialize`]): every field a
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
-use super::gyro::{Calibrated, Gyro, NoiseSlot};
+use super::gyro::{Calibrated, Gyro, NoiseSlot, ServoState};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
 use crate::device::{Gyroscope, Setting};
@@ -10,6 +10,7 @@ use crate::error::{GyroError, StateFault};
 use crate::noise_model::{NoiseBank, NoiseConfig};
 use crate::params::DeviceParams;
 use crate::serial::{bad, Reader, Writer};
+use crate::servo::{ModeMatching, ServoConfig, ServoDesign};
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, Options, StepMemory, Tolerance};
 
@@ -65,6 +66,9 @@ impl Gyro {
             nz.nco_phase_noise,
             nz.sample_rate_hz,
         ]);
+        let sv = &self.config.servo;
+        w.u8(sv.mode.index());
+        w.f64s(&[sv.pilot_hz, sv.pilot_amplitude, sv.bandwidth_hz]);
         let c = &self.cal;
         w.f64s(&[
             c.setting.alpha_in,
@@ -77,11 +81,16 @@ impl Gyro {
             c.gains.ki,
             c.drive_amplitude,
         ]);
+        // The servo's constants when it runs (its mode says whether they follow).
+        if let Some(d) = &c.servo {
+            w.f64s(&[d.omega_p, d.amplitude, d.ref_phase, d.omega_hp, d.gain]);
+        }
         w.f64s(&self.inputs.values());
         w.f64s(&self.d_inputs.values());
         w.f64(self.time);
         w.f64(self.phase_anchor);
         w.f64s(&self.step_mean);
+        w.f64s(&[self.servo.gain, self.servo.error, self.servo.phase]);
         w.f64s(&self.state);
         let m = self.integrator.memory();
         w.u8(u8::from(m.h_next.is_some()));
@@ -168,12 +177,21 @@ impl Gyro {
             sample_rate_hz: f(&mut r, "noise_sample_rate")?,
         };
         noise.validate()?;
+        let mode = ModeMatching::from_index(r.index("mode_matching", 2)?).unwrap_or_default();
+        let servo = ServoConfig {
+            mode,
+            pilot_hz: f(&mut r, "servo_pilot_hz")?,
+            pilot_amplitude: f(&mut r, "servo_pilot_amplitude")?,
+            bandwidth_hz: f(&mut r, "servo_bandwidth_hz")?,
+        };
+        servo.validate()?;
         let config = GyroConfig {
             device,
             electronics,
             fidelity,
             rtol,
             noise,
+            servo,
         };
         let gyro = Gyroscope::new(device)?;
         electronics.validate(device.f0)?;
@@ -193,6 +211,17 @@ impl Gyro {
                 ki: f(&mut r, "ki")?,
             },
             drive_amplitude: f(&mut r, "drive_amplitude")?,
+            servo: if servo.active() {
+                Some(ServoDesign {
+                    omega_p: f(&mut r, "servo omega_p")?,
+                    amplitude: f(&mut r, "servo amplitude")?,
+                    ref_phase: f(&mut r, "servo ref_phase")?,
+                    omega_hp: f(&mut r, "servo omega_hp")?,
+                    gain: f(&mut r, "servo gain")?,
+                })
+            } else {
+                None
+            },
         };
         let mut vals = [0.0; 6];
         for (v, which) in vals.iter_mut().zip(Input::ALL) {
@@ -207,6 +236,11 @@ impl Gyro {
         let time = f(&mut r, "time")?;
         let phase_anchor = f(&mut r, "phase_anchor")?;
         let step_mean = [f(&mut r, "step mean")?, f(&mut r, "step mean")?];
+        let servo_state = ServoState {
+            gain: f(&mut r, "servo state")?,
+            error: f(&mut r, "servo error")?,
+            phase: f(&mut r, "pilot phase")?,
+        };
         let mut state = [0.0; CARRIER_DIM];
         for v in state.iter_mut() {
             *v = f(&mut r, "state")?;
@@ -298,6 +332,7 @@ impl Gyro {
             time,
             phase_anchor,
             step_mean,
+            servo: servo_state,
             state,
             integrator,
             propagator,
