@@ -120,3 +120,32 @@ fn sweep_writes_absolute_s21_beside_the_normalized_curves() {
     let top = rows.iter().map(|r| r[n]).fold(f64::MIN, f64::max);
     assert!(top.abs() < 0.3, "{top}");
 }
+
+/// `--ramp` adds the six ramp keys; over a short ramp (30 s for −40 → +85 °C, 4 K/s) the
+/// fixed gain loses the match by ppm, the servo keeps it far tighter (lagging the ramp).
+#[test]
+fn temperature_ramp_adds_the_servo_keys() {
+    let v = json(&[
+        "temperature",
+        "--from",
+        "-40",
+        "--to",
+        "85",
+        "--points",
+        "3",
+        "--ramp",
+        "0.5",
+        "--json",
+    ]);
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    for k in [
+        "bias_drift_dph_servo_off",
+        "bias_drift_dph_servo_on",
+        "scale_factor_drift_pct_servo_off",
+        "scale_factor_drift_pct_servo_on",
+    ] {
+        assert!(f(k).is_finite(), "{k}");
+    }
+    assert!(f("split_ppm_max_servo_off") > 3.0);
+    assert!(f("split_ppm_max_servo_on") < 0.25 * f("split_ppm_max_servo_off"));
+}
