@@ -14,8 +14,11 @@
 //!   summary of the gyro's error.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
-//! - `eigengyro temperature [--from C] [--to C] [--points N] [--json]`: the device over a
-//!   temperature range (paper Fig. 6).
+//! - `eigengyro temperature [--from C] [--to C] [--points N] [--ramp MINUTES] [--json]`: the
+//!   device over a temperature range (paper Fig. 6); with `--ramp` the closed loop through a
+//!   temperature ramp with and without the mode-matching servo.
+//! - `eigengyro noise-budget [--temperature-flicker K] [--json]`: the closed-form ARW and
+//!   bias-instability contributions.
 //!
 //! Parameter names for `--set` are the FMU parameter names (DESIGN.md section 7), prefixed
 //! by the instance name (`EigenGyro.split_ppm=50`) where several FMUs take part. Every
@@ -60,6 +63,11 @@ enum Command {
     /// Print the device over a temperature range (paper Fig. 6): each mode's frequency and
     /// Q, the split, the drive insertion loss, and the TCF, split and Q variations.
     Temperature(commands::temperature::Args),
+    /// Print the closed-form noise budget: ARW (Brownian, sense amplifier) and bias-instability
+    /// (NCO phase noise on the residual quadrature, temperature drift, excess flicker)
+    /// contributions with the parameter values they used.
+    #[command(name = "noise-budget")]
+    NoiseBudget(commands::budget::Args),
 }
 
 fn main() -> ExitCode {
@@ -73,6 +81,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => commands::demo::run(&a),
         Command::Report(a) => commands::report::run(&a),
         Command::Temperature(a) => commands::temperature::run(&a),
+        Command::NoiseBudget(a) => commands::budget::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -69,6 +69,7 @@
 #![deny(unsafe_code)]
 
 pub mod analysis;
+pub mod budget;
 pub mod calibrate;
 pub mod carrier;
 pub mod closed_loop;

@@ -62,14 +62,21 @@ use solver::noise::{FlickerBand, FlickerNoise, NoiseError, NoiseSource, WhiteNoi
 use crate::error::{GyroError, Range};
 use crate::params::K_BOLTZMANN;
 
-/// Default `sense_current_noise` (A/√Hz, one-sided): with the Brownian noise of the default
-/// device (24.6 deg/h/√Hz one-sided) it gives the paper's total ARW of 0.86 deg/√h:
+/// Default `sense_current_noise` (A/√Hz, one-sided), an **input fitted** to the paper's
+/// measured ARW (no amplifier noise figure is given): with the Brownian noise of the paper's
+/// ideal device (24.6 deg/h/√Hz one-sided, predicted) it gives the total ARW of 0.86 deg/√h
+/// (0.87 on the default device, whose sense mode has 1.6 % less Q and scale factor):
 /// `√S_i = SF · √(2 N² − S_B) / √2`, `N` = 0.86 deg/√h as `(deg/h)/√Hz` is `0.86 · 60`,
 /// `S_B` the Brownian rate PSD, `SF` = 1.6192 nA/(deg/s) (checked by a test against the closed
 /// forms [`brownian_rate_psd`] and [`current_noise_rate_psd`]).
 pub const DEFAULT_SENSE_CURRENT_NOISE: f64 = 2.185e-11;
 
-/// Default `bias_instability` (rad/s): 125 deg/h, the paper's measured bias instability.
+/// Default `bias_instability` (rad/s), **fitted**: the remainder of the paper's measured
+/// 125 deg/h that the named mechanisms do not explain — the excess noise of the discrete
+/// electronics the paper names. On the default device the NCO phase noise turns the
+/// residual quadrature of the 1/200 coefficient grid (18 deg/s) into 1.2 deg/h and the
+/// temperature is held (`eigengyro noise-budget`), so the remainder
+/// `√(125² − 1.2²)` = 124.99 deg/h is 125 deg/h to the figure's precision.
 pub const DEFAULT_BIAS_INSTABILITY: f64 = 125.0 / 3600.0 * (std::f64::consts::PI / 180.0);
 
 /// Default `nco_phase_noise`: one-sided phase PSD at 1 Hz, `S_φ(1 Hz)` (rad²/Hz); `1e-10`

@@ -1,6 +1,7 @@
 //! One module per subcommand; shared argument handling here.
 
 pub mod analyze;
+pub mod budget;
 pub mod canvas;
 pub mod crosscheck;
 pub mod demo;

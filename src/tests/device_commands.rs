@@ -149,3 +149,22 @@ fn temperature_ramp_adds_the_servo_keys() {
     assert!(f("split_ppm_max_servo_off") > 3.0);
     assert!(f("split_ppm_max_servo_on") < 0.25 * f("split_ppm_max_servo_off"));
 }
+
+/// `noise-budget --json`: the contract keys; the total is the root sum of squares and a
+/// coarser coefficient grid raises the phase-noise term as the residual quadrature grows.
+#[test]
+fn noise_budget_json_has_the_contract_keys() {
+    let v = json(&["noise-budget", "--json"]);
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
+    let arw = f(&v, "arw_brownian").hypot(f(&v, "arw_sense_amplifier"));
+    assert!((f(&v, "arw_total") - arw).abs() < 1e-12);
+    assert!((f(&v, "arw_total") / 0.86 - 1.0).abs() < 0.1);
+    let bi = (f(&v, "bi_phase_noise").powi(2)
+        + f(&v, "bi_temperature_drift").powi(2)
+        + f(&v, "bi_excess_flicker").powi(2))
+    .sqrt();
+    assert!((f(&v, "bi_total") - bi).abs() < 1e-9);
+    assert!(v["used"]["quadrature_dps"].is_f64());
+    let coarse = json(&["noise-budget", "--json", "--set", "alpha_resolution=0.02"]);
+    assert!(f(&coarse, "bi_phase_noise") > 10.0 * f(&v, "bi_phase_noise"));
+}
