@@ -10,7 +10,7 @@ use crate::analysis::Conditions;
 use crate::closed_loop::{Fidelity, GyroConfig, Inputs};
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError};
-use crate::params::DeviceParams;
+use crate::params::{DeviceParams, Preset};
 use crate::servo::ModeMatching;
 
 /// Everything a named parameter or input can set.
@@ -404,6 +404,18 @@ pub const PARAMETERS: &[Parameter] = &[
         "drive-to-pickoff feedthrough capacitance (a stated level)",
         gyro.device.feedthrough_pickoff
     ),
+    Parameter {
+        name: "preset",
+        role: Role::Parameter,
+        kind: Kind::Enumeration(Preset::ITEMS),
+        unit: "",
+        description: "device preset: paper_simulated (R_m 1082 ohm, SF 1.62) or paper_measured (R_m 1300 ohm from Fig. 4's -23 dB, sense coupling fitted to SF 1.57); setting it writes motional_resistance and sense_coupling_ratio (set those after it to override)",
+        get: |c| f64::from(c.gyro.device.preset_of().index()),
+        set: |c, v| {
+            let p = Preset::from_index(v as u8).unwrap_or_default();
+            c.gyro.device = c.gyro.device.with_preset(p);
+        },
+    },
     Parameter {
         name: "mode_matching",
         role: Role::Parameter,

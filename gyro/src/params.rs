@@ -68,7 +68,7 @@
 //! # Presets
 //! [`Preset::PaperSimulated`] (the default) is the paper's simulated device (DESIGN.md
 //! section 6); [`Preset::PaperMeasured`] changes what the paper measured differently: see
-//! [`DeviceParams::preset`].
+//! [`DeviceParams::preset`] (and [`DeviceParams::preset_of`] back).
 
 use crate::error::{GyroError, Range, Rule};
 
@@ -275,6 +275,19 @@ impl DeviceParams {
                 sense_coupling_ratio: MEASURED_SENSE_COUPLING_RATIO,
                 ..self
             },
+        }
+    }
+
+    /// The preset whose values these parameters carry: [`Preset::PaperMeasured`] when
+    /// `motional_resistance` and `sense_coupling_ratio` are that preset's, else
+    /// [`Preset::PaperSimulated`].
+    pub fn preset_of(&self) -> Preset {
+        if self.motional_resistance == MEASURED_MOTIONAL_RESISTANCE
+            && self.sense_coupling_ratio == MEASURED_SENSE_COUPLING_RATIO
+        {
+            Preset::PaperMeasured
+        } else {
+            Preset::PaperSimulated
         }
     }
 

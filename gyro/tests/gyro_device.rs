@@ -409,3 +409,34 @@ fn quadrature_reduction_is_monotone_in_the_resolution() {
     }
     assert!(qr(0.0) > 200.0);
 }
+
+/// The `paper_measured` preset: the drive transmission at resonance within 1.5 dB of the
+/// paper's −23 dB and the scale factor 1.57 ± 2 %; the `preset` parameter of the table
+/// writes and reads it back.
+#[test]
+fn measured_preset_shows_the_measured_figures() {
+    use gyro::params::Preset;
+    let p = DeviceParams::preset(Preset::PaperMeasured);
+    let f = analyze(&Gyroscope::new(p).unwrap(), &Conditions::default()).unwrap();
+    assert!(
+        (f.drive_s21_peak_db + 23.0).abs() < 1.5,
+        "{}",
+        f.drive_s21_peak_db
+    );
+    assert!(
+        rel(f.scale_factor_na_per_dps, 1.57) < 0.02,
+        "{}",
+        f.scale_factor_na_per_dps
+    );
+    // The simulated preset: the 50 ohm formula for 1082 ohm, -21.5 dB.
+    let s = analyze(&default_gyro(), &Conditions::default()).unwrap();
+    assert!(
+        (s.drive_s21_peak_db + 21.5).abs() < 0.1,
+        "{}",
+        s.drive_s21_peak_db
+    );
+    let mut c = gyro::Config::default();
+    c.apply_assignment("preset=paper_measured").unwrap();
+    assert_eq!(c.gyro.device, p);
+    assert_eq!(c.get("preset").unwrap(), 1.0);
+}

@@ -114,7 +114,24 @@ static MODE_MATCHING: EnumType = EnumType {
     ],
 };
 
-static ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &MODE_MATCHING];
+static PRESET: EnumType = EnumType {
+    name: "Preset",
+    description: Some("Device preset: the paper's simulated or measured device"),
+    items: &[
+        EnumItem {
+            name: "paper_simulated",
+            value: 1,
+            description: "the paper's simulated device: motional_resistance 1082 ohm (COMSOL), sense_coupling_ratio 2 (scale factor 1.62 nA/(deg/s) with equal Q)",
+        },
+        EnumItem {
+            name: "paper_measured",
+            value: 2,
+            description: "the measured device: motional_resistance 1300 ohm (Fig. 4's -23 dB), sense_coupling_ratio 2.3675 fitted to the measured 1.57 nA/(deg/s)",
+        },
+    ],
+};
+
+static ENUM_TYPES: &[&EnumType] = &[&FIDELITY, &MODE_MATCHING, &PRESET];
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "EigenGyro",
@@ -461,6 +478,14 @@ static VARIABLES: &[Variable<EigenGyro>] = &[
     param!("feedthrough_sense", gyro::params::DEFAULT_FEEDTHROUGH_SENSE, "F", "drive-to-sense feedthrough capacitance (a stated level; zero-rate output in quadrature, and in phase through the tuning feedback voltage)"),
     param!("tuning_gain_resolution", gyro::electronics::DEFAULT_TUNING_GAIN_RESOLUTION, "step of the tuning gain (0 = exact; default 2^-27, a 28-bit coefficient over +-0.5: a stated level)"),
     param!("feedthrough_pickoff", gyro::params::DEFAULT_FEEDTHROUGH_PICKOFF, "F", "drive-to-pickoff feedthrough capacitance (a stated level)"),
+    V::enumeration("preset", &PRESET, |m| i32::from(m.config.gyro.device.preset_of().index()) + 1)
+        .parameter(FIXED)
+        .set_integer(|m, v| match v {
+            1 | 2 => m.set_param("preset", f64::from(v - 1)),
+            _ => Err(ModelError::invalid("preset", v, "not a Preset item (1 paper_simulated, 2 paper_measured)")),
+        })
+        .start_int(1)
+        .description("device preset; setting it writes motional_resistance and sense_coupling_ratio (set those after it to override)"),
     V::enumeration("mode_matching", &MODE_MATCHING, |m| i32::from(m.config.gyro.servo.mode.index()) + 1)
         .parameter(FIXED)
         .set_integer(|m, v| match v {
