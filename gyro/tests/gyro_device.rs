@@ -440,3 +440,85 @@ fn measured_preset_shows_the_measured_figures() {
     assert_eq!(c.gyro.device, p);
     assert_eq!(c.get("preset").unwrap(), 1.0);
 }
+
+/// Each figure the report labels `predicted` moves when its inputs move, as the physics
+/// says (the report's values come from these analyses or from closed-loop runs of the same
+/// model): the scale factor with the drive voltage (linear system: exactly), the rate and
+/// mechanical bandwidths with Q (1/Q), the Brownian noise-equivalent rate with R_m (√R_m),
+/// the split after tuning with the coefficient grid, the drive S21 peak with R_m
+/// (2 Z0/(2 Z0 + R_m)).
+#[test]
+fn predicted_figures_move_with_their_inputs() {
+    let base = analyze(&default_gyro(), &Conditions::default()).unwrap();
+    let v2 = analyze(
+        &default_gyro(),
+        &Conditions {
+            drive_voltage: 0.18,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        rel(
+            v2.scale_factor_na_per_dps,
+            2.0 * base.scale_factor_na_per_dps
+        ) < 1e-9
+    );
+    assert!(rel(v2.kinetic_energy, 4.0 * base.kinetic_energy) < 1e-9);
+    let q2 = analyze(
+        &Gyroscope::new(DeviceParams {
+            quality_factor: 12600.0,
+            ..DeviceParams::default()
+        })
+        .unwrap(),
+        &Conditions::default(),
+    )
+    .unwrap();
+    assert!(
+        rel(q2.bandwidth_hz, 0.5 * base.bandwidth_hz) < 2e-3,
+        "{}",
+        q2.bandwidth_hz
+    );
+    assert!(
+        rel(
+            q2.mechanical_bandwidth_hz,
+            0.5 * base.mechanical_bandwidth_hz
+        ) < 2e-3
+    );
+    let budget = |p: DeviceParams| {
+        let c = gyro::GyroConfig {
+            device: p,
+            ..Default::default()
+        };
+        gyro::budget::noise_budget(&c, &gyro::Inputs::default(), 0.0).unwrap()
+    };
+    let r2 = DeviceParams {
+        motional_resistance: 2164.0,
+        ..DeviceParams::default()
+    };
+    let (b1, b2) = (budget(DeviceParams::default()), budget(r2));
+    let ratio = b2.used.brownian_ner_dph_rthz / b1.used.brownian_ner_dph_rthz;
+    assert!((ratio - 2f64.sqrt()).abs() < 2e-3, "{ratio}");
+    let coarse = analyze(
+        &default_gyro(),
+        &Conditions {
+            alpha_resolution: 0.02,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let fine = analyze(
+        &default_gyro(),
+        &Conditions {
+            alpha_resolution: 0.005,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(coarse.split_after_tuning_ppm > 10.0 * fine.split_after_tuning_ppm);
+    let s21 = |r: f64| 20.0 * (100.0 / (100.0 + r)).log10();
+    let m = analyze(&Gyroscope::new(r2).unwrap(), &Conditions::default()).unwrap();
+    assert!(
+        (m.drive_s21_peak_db - base.drive_s21_peak_db - (s21(2164.0) - s21(1082.0))).abs() < 0.05
+    );
+}

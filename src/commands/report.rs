@@ -93,8 +93,6 @@ pub enum Tolerance {
         /// Relative tolerance.
         rel: f64,
     },
-    /// At least this.
-    AtLeast(f64),
     /// Below this (in magnitude).
     Below(f64),
 }
@@ -105,7 +103,6 @@ impl Tolerance {
         v.is_finite()
             && match *self {
                 Tolerance::Relative { target, rel } => (v - target).abs() <= rel * target.abs(),
-                Tolerance::AtLeast(x) => v >= x,
                 Tolerance::Below(x) => v.abs() < x,
             }
     }
@@ -113,8 +110,29 @@ impl Tolerance {
     fn describe(&self) -> String {
         match *self {
             Tolerance::Relative { target, rel } => format!("{target} ± {} %", rel * 100.0),
-            Tolerance::AtLeast(x) => format!("≥ {x}"),
             Tolerance::Below(x) => format!("< {x}"),
+        }
+    }
+}
+
+/// Where a table figure comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// The figure is (or follows one-to-one from) a parameter the paper gives.
+    Input,
+    /// A parameter was fitted so that the model shows the paper's figure.
+    Calibrated,
+    /// The model computes it from other inputs: changing those changes it (a test per row).
+    Predicted,
+}
+
+impl Kind {
+    /// The name in figures.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Input => "input",
+            Kind::Calibrated => "calibrated",
+            Kind::Predicted => "predicted",
         }
     }
 }
@@ -122,6 +140,10 @@ impl Tolerance {
 /// One row of the comparison table.
 #[derive(Debug, Clone)]
 pub struct Row {
+    /// Input, calibrated or predicted.
+    pub kind: Kind,
+    /// What it is an input from, fitted to, or predicted from.
+    pub source: &'static str,
     /// Key in figures.json.
     pub key: &'static str,
     /// Figure name.
@@ -163,6 +185,8 @@ pub struct Results {
     fig4: Vec<figures::StateSweep>,
     zro: figures::ZroCurve,
     thermal: figures::Thermal,
+    ramps: figures::Ramps,
+    reduction_curve: Vec<(f64, f64)>,
     wall_s: f64,
 }
 
@@ -174,6 +198,8 @@ pub fn table(r: &Results) -> Vec<Row> {
     vec![
         Row {
             key: "scale_factor_nA_per_dps",
+            kind: Kind::Predicted,
+            source: "R_m, Q of the sense mode, A_g, V_d, eta_s/eta_d (inputs) through the closed loop",
             figure: "scale factor (Fig. 5a)",
             paper: "1.62 simulated (1.57 measured)",
             model: r.sf_line.slope,
@@ -187,6 +213,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "bandwidth_hz",
+            kind: Kind::Predicted,
+            source: "Q of the sense mode and f0 (inputs) through the closed loop's rate transfer",
             figure: "mode-matched rate bandwidth",
             paper: "≈ 250 (f0/2Q)",
             model: r.rate_sweep.bandwidth_hz,
@@ -200,6 +228,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "mechanical_bandwidth_hz",
+            kind: Kind::Predicted,
+            source: "Q of the drive mode and f0 (inputs)",
             figure: "mechanical bandwidth",
             paper: "500 (f0/Q)",
             model: d.mechanical_bandwidth_hz,
@@ -210,6 +240,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "brownian_noise_deg_per_h_rthz",
+            kind: Kind::Predicted,
+            source: "4 k_B T c_s with T, Q, R_m, A_g, V_d (inputs): fluctuation-dissipation",
             figure: "Brownian noise-equivalent rate (one-sided)",
             paper: "24.7",
             model: r.brownian.density_deg_h_rthz,
@@ -226,6 +258,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "arw_deg_per_rth",
+            kind: Kind::Calibrated,
+            source: "sense_current_noise fitted to the paper's measured 0.86 deg/sqrt(h) (the Brownian share is predicted)",
             figure: "angle random walk",
             paper: "0.86 (with interface noise)",
             model: r.all_noise.arw_deg_rth,
@@ -243,6 +277,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "bias_instability_deg_per_h",
+            kind: Kind::Calibrated,
+            source: "bias_instability fitted as the remainder of the paper's 125 deg/h (the NCO phase noise on the residual quadrature is predicted: noise-budget)",
             figure: "bias instability",
             paper: "125",
             model: r.all_noise.bi_deg_h,
@@ -260,16 +296,23 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "quadrature_reduction_db",
+            kind: Kind::Calibrated,
+            source: "alpha_resolution 1/200 fitted to the paper's ~35 dB (the curve against the resolution is predicted)",
             figure: "quadrature reduction by eigenmode operation",
             paper: "≈ 35",
             model: d.quadrature_reduction_db,
             unit: "dB",
-            tolerance: Tolerance::AtLeast(35.0),
-            how: "analysis: zero-rate output at α = 1 over that at the closed-form α (exact coefficients; the study lists finite resolutions)".into(),
+            tolerance: Tolerance::Relative { target: 35.0, rel: 3.0 / 35.0 },
+            how: format!(
+                "analysis: zero-rate output at α = 1 over its RMS over the quantization cell of the default alpha_resolution ({}) around the closed-form α; exact coefficients give {:.0} dB; the curve against the resolution is in figures.json",
+                gyro::electronics::DEFAULT_ALPHA_RESOLUTION, d.quadrature_reduction_exact_db
+            ),
             quick: false,
         },
         Row {
             key: "split_as_fabricated_ppm",
+            kind: Kind::Input,
+            source: "split_ppm = 107 (the paper's measured split)",
             figure: "frequency split as fabricated",
             paper: "107",
             model: d.split_ppm,
@@ -280,6 +323,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "split_after_tuning_ppm",
+            kind: Kind::Predicted,
+            source: "the closed-form tuning at the quantized alpha and tuning gain (alpha_resolution, tuning_gain_resolution)",
             figure: "frequency split after tuning",
             paper: "tuned to < 1",
             model: d.split_after_tuning_ppm,
@@ -290,6 +335,8 @@ pub fn table(r: &Results) -> Vec<Row> {
         },
         Row {
             key: "tcf_ppm_per_K",
+            kind: Kind::Input,
+            source: "tcf_ppm_per_K = -12 (the paper's measured TCF)",
             figure: "temperature coefficient of frequency",
             paper: "−12",
             model: d.tcf_ppm_per_k,
@@ -297,12 +344,14 @@ pub fn table(r: &Results) -> Vec<Row> {
             tolerance: Tolerance::Relative { target: -12.0, rel: 0.01 },
             how: format!(
                 "analysis: drive-mode frequency at T ± 10 K (least-squares slope over −40…100 °C: {:.3}; 1 % is ours, DESIGN states −12 exactly)",
-                r.thermal.tcf_fit_ppm_per_k
+                r.thermal.summary.tcf_ppm_per_k
             ),
             quick: false,
         },
         Row {
             key: "motional_resistance_ohm",
+            kind: Kind::Input,
+            source: "motional_resistance = 1082 (the paper's simulated value), read back through the tuning loop",
             figure: "motional resistance",
             paper: "1082 simulated (≈ 1300 measured)",
             model: d.motional_resistance_ohm,
@@ -310,6 +359,57 @@ pub fn table(r: &Results) -> Vec<Row> {
             tolerance: Tolerance::Relative { target: 1082.0, rel: 0.01 },
             how: "analysis: 1/|Y_d| of the drive port at the calibrated drive resonance (1 % is ours: against the paper's simulated value)".into(),
             quick: false,
+        },
+        Row {
+            key: "drive_s21_peak_db",
+            kind: Kind::Predicted,
+            source: "R_m, C0, the feedthrough and the 50 ohm ports of the network analyzer",
+            figure: "drive transmission at resonance (Fig. 4)",
+            paper: "≈ −23 (measured, R_m ≈ 1300)",
+            model: d.drive_s21_peak_db,
+            unit: "dB",
+            tolerance: Tolerance::Relative { target: -21.5, rel: 0.02 },
+            how: "analysis: |S21| between 50 Ω ports at the drive resonance (2 Z0/(2 Z0 + R_m) = −21.5 dB for the simulated 1082 Ω; the paper_measured preset gives −22.9)".into(),
+            quick: false,
+        },
+        Row {
+            key: "split_ppm_variation",
+            kind: Kind::Calibrated,
+            source: "split_tc2_ppm_per_K2 fitted to the paper's 6 ppm over −40…100 °C",
+            figure: "split variation over −40…100 °C (Fig. 6)",
+            paper: "6",
+            model: r.thermal.summary.split_ppm_variation,
+            unit: "ppm",
+            tolerance: Tolerance::Relative { target: 6.0, rel: 0.25 },
+            how: "modal analysis of the device every 5 K".into(),
+            quick: false,
+        },
+        Row {
+            key: "q_variation_pct",
+            kind: Kind::Calibrated,
+            source: "q_tc_ppm_per_K fitted to the paper's 2.2 %",
+            figure: "Q variation over −40…100 °C (Fig. 6)",
+            paper: "2.2",
+            model: r.thermal.summary.q_variation_pct,
+            unit: "%",
+            tolerance: Tolerance::Relative { target: 2.2, rel: 0.5 / 2.2 },
+            how: "modal damping of the device every 5 K".into(),
+            quick: false,
+        },
+        Row {
+            key: "split_ppm_max_servo_on",
+            kind: Kind::Predicted,
+            source: "the mode-matching servo (beyond the paper) against Fig. 6's split curve",
+            figure: "split through a −40 → +85 °C ramp with the servo",
+            paper: "— (the paper tuned by hand)",
+            model: r.ramps.on.split_ppm_max,
+            unit: "ppm",
+            tolerance: Tolerance::Below(0.1),
+            how: format!(
+                "closed loop through the ramp over {:.0} s (fixed gain: {:.2} ppm)",
+                r.ramps.duration_s, r.ramps.off.split_ppm_max
+            ),
+            quick: q,
         },
     ]
 }
@@ -335,6 +435,12 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
     let fig4 = figures::fig4(plan.sweep_points, figures::FIG4_RESOLUTION)?;
     let zro = figures::zro()?;
     let thermal = figures::thermal()?;
+    let reduction_curve = figures::reduction_curve()?;
+    eprintln!(
+        "report: −40 → +85 °C ramps over {} s with the servo off and on",
+        plan.ramp_s
+    );
+    let ramps = figures::ramps(plan.ramp_s)?;
     eprintln!("report: scale-factor line and the Fig. 5b rate sequence");
     let sf_line = figures::scale_factor_line()?;
     let rate_sweep = figures::rate_sweep()?;
@@ -421,6 +527,8 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
         fig4,
         zro,
         thermal,
+        ramps,
+        reduction_curve,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -490,8 +598,52 @@ pub fn figures_json(r: &Results, rows: &[Row], wall_s: f64) -> Value {
     );
     m.insert(
         "tcf_fit_minus40_to_100C_ppm_per_K".into(),
-        json!(r.thermal.tcf_fit_ppm_per_k),
+        json!(r.thermal.summary.tcf_ppm_per_k),
     );
+    let th = &r.thermal;
+    m.insert(
+        "temperature".into(),
+        json!({
+            "temperature_c": th.celsius,
+            "f_drive_hz": th.modes_hz.iter().map(|f| f[0]).collect::<Vec<_>>(),
+            "f_sense_hz": th.modes_hz.iter().map(|f| f[1]).collect::<Vec<_>>(),
+            "split_ppm": th.split_ppm,
+            "q_drive": th.q.iter().map(|q| q[0]).collect::<Vec<_>>(),
+            "q_sense": th.q.iter().map(|q| q[1]).collect::<Vec<_>>(),
+            "insertion_loss_db": th.insertion_loss_db,
+            "tcf_ppm_per_K": th.summary.tcf_ppm_per_k,
+            "split_ppm_variation": th.summary.split_ppm_variation,
+            "q_variation_pct": th.summary.q_variation_pct,
+            "q_difference_pct_max": th.summary.q_difference_pct_max,
+            "paper": {"tcf_ppm_per_K": -12.0, "split_ppm_variation": 6.0, "q_variation_pct": 2.2,
+                      "q_difference_pct_max": 3.2, "insertion_loss_variation_pct": 0.6},
+        }),
+    );
+    let ramp = |x: &gyro::temperature::Ramp| {
+        json!({
+            "split_ppm_max": x.split_ppm_max,
+            "bias_drift_dph": x.bias_drift_dph,
+            "scale_factor_drift_pct": x.scale_factor_drift_pct,
+            "time_s": x.samples.iter().map(|s| s.time).collect::<Vec<_>>(),
+            "split_ppm": x.samples.iter().map(|s| s.split_ppm).collect::<Vec<_>>(),
+        })
+    };
+    m.insert(
+        "temperature_ramp".into(),
+        json!({"duration_s": r.ramps.duration_s, "from_c": -40.0, "to_c": 85.0,
+               "servo_off": ramp(&r.ramps.off), "servo_on": ramp(&r.ramps.on)}),
+    );
+    m.insert(
+        "quadrature_reduction_vs_alpha_resolution".into(),
+        Value::Array(
+            r.reduction_curve
+                .iter()
+                .map(|(res, db)| json!({"alpha_resolution": res, "quadrature_reduction_db": db}))
+                .collect(),
+        ),
+    );
+    m.insert("drive_s21_peak_db".into(), json!(d.drive_s21_peak_db));
+    m.insert("kinetic_energy_nJ".into(), json!(d.kinetic_energy * 1e9));
     m.insert(
         "time_response_rms_error_dps".into(),
         json!(r.response.rms_error_dps),
@@ -524,6 +676,7 @@ pub fn figures_json(r: &Results, rows: &[Row], wall_s: f64) -> Value {
                 .map(|row| {
                     json!({
                         "key": row.key, "figure": row.figure, "paper": row.paper,
+                        "kind": row.kind.name(), "source": row.source,
                         "model": row.model, "unit": row.unit,
                         "tolerance": row.tolerance.describe(), "holds": row.holds(),
                         "quick": row.quick, "how": row.how,

@@ -70,6 +70,26 @@ fn quick_report_writes_page_figures_and_json() {
         assert_eq!(row["quick"].as_bool(), Some(noisy), "{k}");
         assert!(row["holds"].is_boolean(), "{k}");
     }
+    // Every row says where its figure comes from.
+    for row in table {
+        let kind = row["kind"].as_str().unwrap();
+        assert!(
+            ["input", "calibrated", "predicted"].contains(&kind),
+            "{row}"
+        );
+        assert!(!row["source"].as_str().unwrap().is_empty(), "{row}");
+    }
+    // Fig. 6, the ramps and the quadrature-reduction curve (monotone in the resolution).
+    assert_eq!(json["temperature"]["q_drive"].as_array().unwrap().len(), 29);
+    assert!(json["temperature_ramp"]["servo_on"]["split_ppm_max"].is_f64());
+    let curve = json["quadrature_reduction_vs_alpha_resolution"]
+        .as_array()
+        .unwrap();
+    for w in curve.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        assert!(a["alpha_resolution"].as_f64() > b["alpha_resolution"].as_f64());
+        assert!(a["quadrature_reduction_db"].as_f64() < b["quadrature_reduction_db"].as_f64());
+    }
     // The study has a point per resolution, each finite.
     let study = json["bias_instability_vs_alpha_resolution"]
         .as_array()

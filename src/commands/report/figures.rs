@@ -20,10 +20,10 @@ use std::time::Instant;
 use gyro::analysis::{sweep, zro_curve, OperatingPoint, SweepPoint, ZroPoint};
 use gyro::calibrate::{calibrate_quantized, quantize};
 use gyro::noise_model::brownian_rate_psd;
+use gyro::transmission::transmission;
 use gyro::{analyze, Figures, Gyro, GyroConfig, Gyroscope, Input, Inputs, NoiseConfig, Setting};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use solver::allan::{self, AllanDeviation, AllanOptions, NoiseFit, ReadOptions};
-use solver::modal::Modes;
 
 use super::ReportError;
 
@@ -59,6 +59,8 @@ pub struct Plan {
     pub sequence_scale: f64,
     /// Frequencies of each Fig. 4 sweep.
     pub sweep_points: usize,
+    /// Duration of the −40 → +85 °C ramps with and without the servo (s).
+    pub ramp_s: f64,
 }
 
 impl Plan {
@@ -71,6 +73,7 @@ impl Plan {
             study_s: 60.0,
             sequence_scale: 1.0,
             sweep_points: 1601,
+            ramp_s: 300.0,
         }
     }
 
@@ -81,8 +84,9 @@ impl Plan {
             seed,
             long_s: 3.0,
             study_s: 0.6,
-            sequence_scale: 0.25,
+            sequence_scale: 1.0 / 24.0,
             sweep_points: 201,
+            ramp_s: 20.0,
         }
     }
 }
@@ -547,22 +551,23 @@ pub struct Segment {
     pub duration_s: f64,
 }
 
-/// The Fig. 5b sequence: 20, 40, 60, 80 deg/s at 1 Hz, then 40, 20 deg/s at 2 Hz, two
-/// periods each (scaled by [`Plan::sequence_scale`]).
+/// The Fig. 5b sequence over the paper's 70 s: 20, 40, 60, 80 deg/s at 1 Hz for 12 s each,
+/// then 40, 20 deg/s at 2 Hz for 11 s each; [`Plan::sequence_scale`] shortens it to whole
+/// periods, at least one per segment.
 pub fn sequence(scale: f64) -> Vec<Segment> {
     [
-        (20.0, 1.0),
-        (40.0, 1.0),
-        (60.0, 1.0),
-        (80.0, 1.0),
-        (40.0, 2.0),
-        (20.0, 2.0),
+        (20.0, 1.0, 12.0),
+        (40.0, 1.0, 12.0),
+        (60.0, 1.0, 12.0),
+        (80.0, 1.0, 12.0),
+        (40.0, 2.0, 22.0),
+        (20.0, 2.0, 22.0),
     ]
     .iter()
-    .map(|&(a, f)| Segment {
+    .map(|&(a, f, periods)| Segment {
         amplitude_dps: a,
         frequency_hz: f,
-        duration_s: 2.0 / f * scale,
+        duration_s: (periods * scale).round().max(1.0) / f,
     })
     .collect()
 }
@@ -667,12 +672,15 @@ pub struct StateSweep {
     pub drive_db: Vec<f64>,
     /// Sense response, zero rate (dB).
     pub sense_db: Vec<f64>,
+    /// Absolute transmission drive → pickoff between 50 Ω ports (dB).
+    pub drive_s21_db: Vec<f64>,
+    /// Absolute transmission drive → sense between 50 Ω ports (dB).
+    pub sense_s21_db: Vec<f64>,
 }
 
-/// Coefficient step of the Fig. 4 sweeps: with exact coefficients the zero-rate sense
-/// response vanishes (≈ −250 dB); a potentiometer-like step of 0.004 leaves the ≈ 36 dB
-/// reduction the paper shows.
-pub const FIG4_RESOLUTION: f64 = 0.004;
+/// Coefficient step of the Fig. 4 sweeps: the default `alpha_resolution` (1/200, fitted to
+/// the paper's ≈ 35 dB; with exact coefficients the zero-rate sense response vanishes).
+pub const FIG4_RESOLUTION: f64 = gyro::electronics::DEFAULT_ALPHA_RESOLUTION;
 
 /// The Fig. 4 triple over ±1 kHz, coefficients quantized to `resolution`.
 pub fn fig4(points: usize, resolution: f64) -> Result<Vec<StateSweep>, ReportError> {
@@ -697,12 +705,18 @@ pub fn fig4(points: usize, resolution: f64) -> Result<Vec<StateSweep>, ReportErr
             let op = OperatingPoint::new(&model, setting, &cal)?;
             let norm = op.pickoff.norm();
             let pts: Vec<SweepPoint> = sweep(&model, &setting, fc - 1000.0, fc + 1000.0, points)?;
+            let s21 = pts
+                .iter()
+                .map(|p| transmission(&model, &setting, p.f_hz))
+                .collect::<Result<Vec<_>, _>>()?;
             Ok(StateSweep {
                 name,
                 setting,
                 offset_hz: pts.iter().map(|p| p.f_hz - fc).collect(),
                 drive_db: pts.iter().map(|p| db(p.drive.norm() / norm)).collect(),
                 sense_db: pts.iter().map(|p| db(p.sense.norm() / norm)).collect(),
+                drive_s21_db: s21.iter().map(|t| t.drive_db()).collect(),
+                sense_s21_db: s21.iter().map(|t| t.sense_db()).collect(),
             })
         })
         .collect()
@@ -735,50 +749,87 @@ pub fn zro() -> Result<ZroCurve, ReportError> {
     })
 }
 
-/// Resonances against temperature (Fig. 6).
+/// The device against temperature (Fig. 6), from [`gyro::temperature`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Thermal {
     /// Temperatures (°C).
     pub celsius: Vec<f64>,
-    /// Natural frequencies as fabricated, ascending (Hz).
+    /// Natural frequencies of the drive and sense modes as fabricated (Hz).
     pub modes_hz: Vec<[f64; 2]>,
     /// Split as fabricated (ppm of the mean frequency).
     pub split_ppm: Vec<f64>,
     /// Split after tuning at each temperature (ppm).
     pub tuned_split_ppm: Vec<f64>,
-    /// Least-squares slope of the mean frequency over the range (ppm/K of its 27 °C value).
-    pub tcf_fit_ppm_per_k: f64,
+    /// Quality factors of the drive and sense modes.
+    pub q: Vec<[f64; 2]>,
+    /// Drive-mode insertion loss between 50 Ω ports (dB).
+    pub insertion_loss_db: Vec<f64>,
+    /// The sweep's summary: TCF (ppm/K), split variation (ppm), Q variation (%), largest Q
+    /// difference (%).
+    pub summary: gyro::temperature::TemperatureSweep,
 }
 
-/// Modal analysis from −40 to 100 °C every 5 K; at each temperature the device is also
+/// The device from −40 to 100 °C every 5 K; at each temperature the device is also
 /// recalibrated (closed-form α and tuning gain) and the tuned split reported.
 pub fn thermal() -> Result<Thermal, ReportError> {
     let gyro = Gyroscope::new(GyroConfig::default().device)?;
-    let mut out = Thermal {
-        celsius: Vec::new(),
-        modes_hz: Vec::new(),
-        split_ppm: Vec::new(),
-        tuned_split_ppm: Vec::new(),
-        tcf_fit_ppm_per_k: 0.0,
-    };
-    for k in 0..=28 {
-        let c = -40.0 + 5.0 * k as f64;
-        let model = gyro.model(c + 273.15)?;
-        let modes = Modes::new(model.mass(), model.stiffness())?;
-        let f = modes.frequencies_hz()?;
-        let mean = 0.5 * (f[0] + f[1]);
+    let summary = gyro::temperature::temperature_sweep(&gyro, -40.0, 100.0, 29)?;
+    let mut tuned = Vec::new();
+    for p in &summary.points {
+        let model = gyro.model(p.temperature_c + gyro::temperature::CELSIUS)?;
         let cal = calibrate_quantized(&model, 0.0)?;
-        out.celsius.push(c);
-        out.modes_hz.push([f[0], f[1]]);
-        out.split_ppm.push((f[1] - f[0]) / mean * 1e6);
-        out.tuned_split_ppm
-            .push((cal.tuned_hz[1] - cal.tuned_hz[0]).abs() / mean * 1e6);
+        let mean = 0.5 * (p.f_drive_hz + p.f_sense_hz);
+        tuned.push((cal.tuned_hz[1] - cal.tuned_hz[0]).abs() / mean * 1e6);
     }
-    let mean: Vec<f64> = out.modes_hz.iter().map(|f| 0.5 * (f[0] + f[1])).collect();
-    let (slope, intercept) = line_fit(&out.celsius, &mean);
-    let ref_c = Inputs::default().temperature - 273.15;
-    out.tcf_fit_ppm_per_k = slope / (intercept + slope * ref_c) * 1e6;
-    Ok(out)
+    let pts = &summary.points;
+    Ok(Thermal {
+        celsius: pts.iter().map(|p| p.temperature_c).collect(),
+        modes_hz: pts.iter().map(|p| [p.f_drive_hz, p.f_sense_hz]).collect(),
+        split_ppm: pts.iter().map(|p| p.split_ppm).collect(),
+        tuned_split_ppm: tuned,
+        q: pts.iter().map(|p| [p.q_drive, p.q_sense]).collect(),
+        insertion_loss_db: pts.iter().map(|p| p.insertion_loss_db).collect(),
+        summary,
+    })
+}
+
+/// The closed loop through a −40 → +85 °C ramp with the servo off and on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ramps {
+    /// Ramp duration (s).
+    pub duration_s: f64,
+    /// Fixed tuning gain.
+    pub off: gyro::temperature::Ramp,
+    /// With the mode-matching servo.
+    pub on: gyro::temperature::Ramp,
+}
+
+/// Run both ramps over `duration_s`.
+pub fn ramps(duration_s: f64) -> Result<Ramps, ReportError> {
+    let run = |mode: gyro::servo::ModeMatching| {
+        let mut c = GyroConfig::default();
+        c.servo.mode = mode;
+        gyro::temperature::temperature_ramp(&c, -40.0, 85.0, duration_s, 1e-3, 100)
+    };
+    Ok(Ramps {
+        duration_s,
+        off: run(gyro::servo::ModeMatching::Off)?,
+        on: run(gyro::servo::ModeMatching::Servo)?,
+    })
+}
+
+/// Resolutions of the quadrature-reduction curve.
+pub const QR_RESOLUTIONS: [f64; 9] = [
+    0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125, 0.000625, 0.0003125, 0.00015625,
+];
+
+/// The quadrature reduction (RMS over the quantization cell) at each of
+/// [`QR_RESOLUTIONS`].
+pub fn reduction_curve() -> Result<Vec<(f64, f64)>, ReportError> {
+    QR_RESOLUTIONS
+        .iter()
+        .map(|&r| Ok((r, reduction_at(r)?)))
+        .collect()
 }
 
 /// The device figures at the default conditions, and at each study resolution.

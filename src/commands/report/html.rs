@@ -56,7 +56,29 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         p.y_range = Some((-70.0, 5.0));
         panels.push(p);
     }
-    draw(&dir.join("fig4_sweeps.png"), (1950, 620), 3, &panels)?;
+    for s in &r.fig4 {
+        let mut p = Panel::new(
+            &format!("{}: absolute |S21|, 50 Ω ports", s.name),
+            "frequency − f0 (Hz)",
+            "|S21| (dB)",
+        );
+        let pts = |v: &[f64]| s.offset_hz.iter().copied().zip(v.iter().copied()).collect();
+        p.series.push(Series::new(
+            "drive → pickoff",
+            pts(&s.drive_s21_db),
+            PALETTE[0],
+            Mark::Line,
+        ));
+        p.series.push(Series::new(
+            "drive → sense",
+            pts(&s.sense_s21_db),
+            PALETTE[1],
+            Mark::Line,
+        ));
+        p.y_range = Some((-130.0, -15.0));
+        panels.push(p);
+    }
+    draw(&dir.join("fig4_sweeps.png"), (1950, 1240), 3, &panels)?;
     out.push(Png {
         file: "fig4_sweeps.png",
         title: "Fig. 4 — drive and sense responses: as fabricated, eigenmode operation, eigenmode plus tuning",
@@ -66,8 +88,12 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
              operation (closed-form α, here quantized to a step of {} as the paper's \
              potentiometers: with exact coefficients the zero-rate sense response is ≈ 250 dB \
              down, off the plot) lowers the sense response's quadrature by the reduction in the \
-             table; tuning (closed-form displacement-feedback gain) merges the two resonances.",
-            figures::FIG4_RESOLUTION
+             table; tuning (closed-form displacement-feedback gain) merges the two resonances. \
+             Bottom row: the absolute transmission a network analyzer measures between 50 Ω \
+             ports, with the BVD static capacitance and the drive feedthrough (the floors away \
+             from resonance; drive peak {:.2} dB).",
+            figures::FIG4_RESOLUTION,
+            r.device.drive_s21_peak_db
         ),
     });
 
@@ -333,7 +359,7 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         ));
     }
     let mut b = Panel::new(
-        "frequency split against temperature",
+        "frequency split against temperature (as fabricated)",
         "temperature (°C)",
         "split (ppm)",
     );
@@ -348,26 +374,120 @@ pub fn draw_all(dir: &Path, r: &Results) -> Result<Vec<Png>, ReportError> {
         PALETTE[1],
         Mark::Line,
     ));
-    b.series.push(Series::new(
-        "after tuning (recalibrated at each T)",
+    let mut c = Panel::new(
+        "quality factors against temperature",
+        "temperature (°C)",
+        "Q",
+    );
+    for (k, name) in ["drive mode", "sense mode"].iter().enumerate() {
+        c.series.push(Series::new(
+            name,
+            th.celsius
+                .iter()
+                .zip(&th.q)
+                .map(|(t, q)| (*t, q[k]))
+                .collect(),
+            PALETTE[k],
+            Mark::Line,
+        ));
+    }
+    let mut d = Panel::new(
+        "drive-mode insertion loss (50 Ω ports)",
+        "temperature (°C)",
+        "insertion loss (dB)",
+    );
+    d.series.push(Series::new(
+        "model",
         th.celsius
             .iter()
             .copied()
-            .zip(th.tuned_split_ppm.iter().copied())
+            .zip(th.insertion_loss_db.iter().copied())
             .collect(),
-        PALETTE[2],
+        PALETTE[0],
         Mark::Line,
     ));
-    b.y_range = Some((-5.0, 120.0));
-    draw(&dir.join("fig6_temperature.png"), (1700, 700), 2, &[a, b])?;
+    draw(
+        &dir.join("fig6_temperature.png"),
+        (1700, 1400),
+        2,
+        &[a, b, c, d],
+    )?;
+    let sm = &th.summary;
     out.push(Png {
         file: "fig6_temperature.png",
-        title: "Fig. 6 — resonance frequencies and split against temperature",
+        title: "Fig. 6 — frequencies, split, Q and insertion loss against temperature",
         how: format!(
-            "Modal analysis of the device model every 5 K from −40 to 100 °C. Least-squares TCF \
-             over the range {:.3} ppm/K; the split in ppm does not change with temperature \
-             (stiffness scales uniformly).",
-            th.tcf_fit_ppm_per_k
+            "The device model every 5 K from −40 to 100 °C (modal analysis; modal damping; \
+             |S21| at the drive resonance). Model against the paper: TCF {:.3} ppm/K (paper \
+             ≈ −12, an input), split variation {:.2} ppm (paper 6, the split's quadratic \
+             temperature coefficient fitted to it), Q variation {:.2} % (paper 2.2, fitted), \
+             largest Q difference {:.2} % (paper 3.2, fitted), insertion-loss range {:.3} dB \
+             (paper: a 0.6 % variation, ≈ 0.13 dB; predicted from R_m = c_d(T)/η²).",
+            sm.tcf_ppm_per_k,
+            sm.split_ppm_variation,
+            sm.q_variation_pct,
+            sm.q_difference_pct_max,
+            sm.insertion_loss_variation_db
+        ),
+    });
+
+    // Temperature ramp with and without the servo, and the quadrature-reduction curve.
+    let mut a = Panel::new(
+        "split through a −40 → +85 °C ramp",
+        "time (s)",
+        "split (ppm)",
+    );
+    for (k, (name, x)) in [
+        ("fixed gain", &r.ramps.off),
+        ("mode-matching servo", &r.ramps.on),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        a.series.push(Series::new(
+            name,
+            x.samples.iter().map(|s| (s.time, s.split_ppm)).collect(),
+            PALETTE[k],
+            Mark::Line,
+        ));
+    }
+    a.y_log = true;
+    a.y_range = Some((0.001, 10.0));
+    let mut b = Panel::new(
+        "quadrature reduction against the coefficient resolution",
+        "alpha_resolution",
+        "quadrature reduction (dB)",
+    );
+    b.x_log = true;
+    b.series.push(Series::new(
+        "RMS over the quantization cell",
+        r.reduction_curve.clone(),
+        PALETTE[0],
+        Mark::Dots,
+    ));
+    draw(
+        &dir.join("servo_and_resolution.png"),
+        (1700, 700),
+        2,
+        &[a, b],
+    )?;
+    out.push(Png {
+        file: "servo_and_resolution.png",
+        title: "Temperature ramp with and without the mode-matching servo; quadrature reduction against resolution",
+        how: format!(
+            "Left: the closed loop (envelope, zero rate, 1 ms steps) through a {:.0} s ramp from \
+             −40 to +85 °C, calibrated at −40 °C: with the fixed gain the split follows Fig. 6's \
+             curve to {:.2} ppm (bias drift {:.1} deg/h, scale-factor drift {:.2} %); with the \
+             pilot-tone servo it stays at {:.3} ppm (bias drift {:.1} deg/h, scale-factor drift \
+             {:.2} %). Right: the quadrature reduction by analysis at each resolution (6 dB per \
+             halving; the default 1/200 is fitted to the paper's ≈ 35 dB).",
+            r.ramps.duration_s,
+            r.ramps.off.split_ppm_max,
+            r.ramps.off.bias_drift_dph,
+            r.ramps.off.scale_factor_drift_pct,
+            r.ramps.on.split_ppm_max,
+            r.ramps.on.bias_drift_dph,
+            r.ramps.on.scale_factor_drift_pct
         ),
     });
 
@@ -517,7 +637,7 @@ pub fn page(r: &Results, rows: &[Row], pngs: &[Png], wall_s: f64) -> String {
          <b>{:.1} s</b> (the computation {:.1} s).</p>",
         r.plan.seed, wall_s, r.wall_s
     );
-    h.push_str("<h2>Figures</h2>\n<table><tr><th>figure</th><th>paper</th><th>model</th><th>unit</th><th>tolerance</th><th>holds</th><th>how</th></tr>\n");
+    h.push_str("<h2>Figures</h2>\n<p><i>input</i>: a parameter the paper gives, shown back; <i>calibrated</i>: a parameter was fitted so the model shows the paper's figure; <i>predicted</i>: computed by the model from other inputs (a test perturbs an input and sees it move).</p>\n<table><tr><th>figure</th><th>kind</th><th>paper</th><th>model</th><th>unit</th><th>tolerance</th><th>holds</th><th>how</th></tr>\n");
     for row in rows {
         let verdict = match (row.quick, row.holds()) {
             (true, ok) => format!(
@@ -529,8 +649,10 @@ pub fn page(r: &Results, rows: &[Row], pngs: &[Png], wall_s: f64) -> String {
         };
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td><b>{}</b></td><td>{}</td><td>{}</td><td>{}</td><td><small>{}</small></td></tr>",
+            "<tr><td>{}</td><td>{}<br><small>{}</small></td><td>{}</td><td><b>{}</b></td><td>{}</td><td>{}</td><td>{}</td><td><small>{}</small></td></tr>",
             esc(row.figure),
+            row.kind.name(),
+            esc(row.source),
             esc(row.paper),
             num(row.model),
             esc(row.unit),
