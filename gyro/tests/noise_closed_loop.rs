@@ -390,3 +390,32 @@ fn carrier_and_envelope_see_the_same_noise() {
         assert!(err < 1e-3 * scale, "channel {k}: {err:e} vs {scale:e}");
     }
 }
+
+/// `rate_estimate_mean` is the exact mean of the filtered rate over the step: one 1 ms step
+/// gives the average of the ten 0.1 ms step means of a twin on the same noise grid (the
+/// integrals are additive), to the integration tolerance; the point sample differs from it
+/// by the filter band's content.
+#[test]
+fn step_mean_is_the_exact_mean_over_the_step() {
+    let cfg = GyroConfig {
+        noise: all_on(7),
+        ..GyroConfig::default()
+    };
+    let mut coarse = Gyro::new(cfg.clone(), Inputs::default()).unwrap();
+    let mut fine = Gyro::new(cfg, Inputs::default()).unwrap();
+    let (mut max_err, mut max_point) = (0.0f64, 0.0f64);
+    for _ in 0..50 {
+        coarse.advance(1e-3).unwrap();
+        let mut acc = 0.0;
+        for _ in 0..10 {
+            fine.advance(1e-4).unwrap();
+            acc += fine.outputs().rate_estimate_mean / 10.0;
+        }
+        let o = coarse.outputs();
+        max_err = max_err.max((o.rate_estimate_mean - acc).abs());
+        max_point = max_point.max((o.rate_estimate - o.rate_estimate_mean).abs());
+    }
+    // rtol 1e-8 of the 1 rad/s full scale per substep, over 10 substeps.
+    assert!(max_err < 1e-7, "mean vs fine means: {max_err:e} rad/s");
+    assert!(max_point > 100.0 * max_err, "{max_point:e} vs {max_err:e}");
+}
