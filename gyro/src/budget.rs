@@ -32,7 +32,7 @@
 //!   explain (the paper: "limited by the excess noise of the discrete electronics").
 
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_interface, quantize};
+use crate::calibrate::{calibrate_interface, interface_setting};
 use crate::closed_loop::{GyroConfig, Inputs};
 use crate::device::{Gyroscope, Setting};
 use crate::error::GyroError;
@@ -116,15 +116,12 @@ pub fn noise_budget(
     let at = |temp: f64| -> Result<(OperatingPoint, f64), GyroError> {
         let model = gyro.model(temp)?;
         let cal = calibrate_interface(&model, el.alpha_resolution, el.tuning_gain_resolution)?;
-        let setting = if el.auto_align {
-            cal.setting
-        } else {
-            Setting {
-                alpha_in: quantize(inputs.alpha_in, el.alpha_resolution),
-                alpha_out: quantize(inputs.alpha_out, el.alpha_resolution),
-                tuning_gain: quantize(inputs.tuning_gain, el.tuning_gain_resolution),
-            }
+        let requested = Setting {
+            alpha_in: inputs.alpha_in,
+            alpha_out: inputs.alpha_out,
+            tuning_gain: inputs.tuning_gain,
         };
+        let setting = interface_setting(cal.setting, el, requested);
         let c = Conditions {
             temperature: temp,
             ..cond

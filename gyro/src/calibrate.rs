@@ -72,6 +72,7 @@
 //! `1/(1 − ε)`, see [`device`](crate::device)).
 
 use crate::device::{DeviceModel, Setting};
+use crate::electronics::Electronics;
 use crate::error::GyroError;
 use faer::{Mat, MatRef, Side};
 use solver::modal::Modes;
@@ -203,6 +204,20 @@ pub fn calibrate_interface(
 ) -> Result<Calibration, GyroError> {
     GyroError::check_non_negative("tuning_gain_resolution", gain_resolution)?;
     calibrate_with(model, alpha_resolution, |g| quantize(g, gain_resolution))
+}
+
+/// The setting the interface applies at initialization: the calibrated one with
+/// `auto_align`, else the `requested` coefficients and gain on their grids.
+pub fn interface_setting(calibrated: Setting, el: &Electronics, requested: Setting) -> Setting {
+    if el.auto_align {
+        calibrated
+    } else {
+        Setting {
+            alpha_in: quantize(requested.alpha_in, el.alpha_resolution),
+            alpha_out: quantize(requested.alpha_out, el.alpha_resolution),
+            tuning_gain: quantize(requested.tuning_gain, el.tuning_gain_resolution),
+        }
+    }
 }
 
 /// The grid neighbours `(below, above)` of `alpha` on the grid of step `resolution` (both

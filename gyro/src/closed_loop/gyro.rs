@@ -9,7 +9,7 @@ use super::model::{
     ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_interface, quantize};
+use crate::calibrate::{calibrate_interface, interface_setting, quantize};
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, Loop, PllGains};
@@ -152,15 +152,12 @@ impl Gyro {
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
         let cal = calibrate_interface(&model, el.alpha_resolution, el.tuning_gain_resolution)?;
-        let setting = if el.auto_align {
-            cal.setting
-        } else {
-            Setting {
-                alpha_in: quantize(inputs.alpha_in, el.alpha_resolution),
-                alpha_out: quantize(inputs.alpha_out, el.alpha_resolution),
-                tuning_gain: quantize(inputs.tuning_gain, el.tuning_gain_resolution),
-            }
+        let requested = Setting {
+            alpha_in: inputs.alpha_in,
+            alpha_out: inputs.alpha_out,
+            tuning_gain: inputs.tuning_gain,
         };
+        let setting = interface_setting(cal.setting, &el, requested);
         let op = OperatingPoint::new(&model, setting, &cal)?;
         let cond = Conditions {
             drive_voltage: inputs.drive_voltage,
