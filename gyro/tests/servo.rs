@@ -16,9 +16,11 @@ fn servo_config(alpha_resolution: f64) -> GyroConfig {
 }
 
 /// Calibrated at 330 K and run at 300 K: the fixed gain leaves ~1 ppm (the split's
-/// temperature curve); with exact coefficients the servo removes it to the tuning-gain grid,
-/// as a first-order loop of `servo_bandwidth_hz`: after 1 s (12.6 time constants at 2 Hz)
-/// the split is below 0.01 ppm, after 0.25 s it is still above it.
+/// temperature curve); with exact coefficients the servo removes it to the tuning-gain grid
+/// (2⁻²⁷ of gain, 0.004 ppm) and its ripple. Past the kick of the temperature step (which
+/// the lock-in's high-pass passes) the split decays as a first-order loop of
+/// `servo_bandwidth_hz`: time constant `1/(2π · 2 Hz)` = 80 ms to within the one-step delay
+/// and the small-signal slope (±50 %).
 #[test]
 fn servo_matches_a_detuned_device_with_exact_coefficients() {
     let cfg = servo_config(0.0);
@@ -38,21 +40,30 @@ fn servo_matches_a_detuned_device_with_exact_coefficients() {
     .unwrap();
     off.set_input(Input::Temperature, 300.0).unwrap();
     let ppm = |g: &Gyro| g.outputs().frequency_split / 3.15;
-    let mut early = 0.0;
-    for k in 0..1000 {
+    let (mut at_100ms, mut at_200ms) = (0.0, 0.0);
+    for k in 1..=1000 {
         g.advance(1e-3).unwrap();
         off.advance(1e-3).unwrap();
-        if k == 9 {
-            early = ppm(&g);
+        if k == 100 {
+            at_100ms = ppm(&g);
+        }
+        if k == 200 {
+            at_200ms = ppm(&g);
         }
     }
     assert!(ppm(&off) > 0.8, "fixed gain: {} ppm", ppm(&off));
-    assert!(early > 0.5, "after 10 ms: {early} ppm");
-    assert!(ppm(&g) < 0.01, "servo: {} ppm", ppm(&g));
-    // The servo's correction is what the fixed gain lacks: the state equals the gain change
-    // a calibration at 300 K would make, to the grid and the residual split.
+    let tau = 0.1 / (at_100ms / at_200ms).ln();
+    let design = 1.0 / (2.0 * std::f64::consts::PI * cfg.servo.bandwidth_hz);
+    assert!(
+        (tau / design - 1.0).abs() < 0.5,
+        "time constant {tau} s vs {design} s"
+    );
+    assert!(ppm(&g) < 0.02, "servo: {} ppm", ppm(&g));
     let o = g.outputs();
-    assert!(o.servo_state != 0.0);
+    assert!(
+        o.servo_state < 0.0,
+        "the split peaks near 300 K: the drive mode needs more stiffening"
+    );
     assert_eq!(o.servo_tuning_gain, g.applied().tuning_gain);
 }
 
