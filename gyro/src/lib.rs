@@ -17,11 +17,12 @@
 //! For the 2-DOF device (paper Eq. 2) `M = m I`,
 //!
 //! ```text
-//! C = [[c − Δc, c₁₂], [c₁₂, c + Δc]],   G = 2 m A_g [[0, −1], [1, 0]],
+//! C = R(ψ_c) diag(c₁, c₂) R(ψ_c)ᵀ + [[−Δc, c₁₂], [c₁₂, Δc]],   G = 2 m A_g [[0, −1], [1, 0]],
 //! K = [[k − Δk, k₁₂], [k₁₂, k + Δk]] − g k_ref u_in u_outᵀ
 //! ```
 //!
-//! where the last term is displacement-feedback tuning (see [`device`]). The virtual
+//! where the last term is displacement-feedback tuning (see [`device`]) and each eigenmode
+//! has its own frequency and Q against temperature ([`params`]). The virtual
 //! electrodes `u(α)` come from [`electrodes`]; the sense direction is the pickoff direction
 //! rotated by −90° in the modal plane, `s_out = (u_y, −u_x)`, which makes a positive rate give
 //! a positive in-phase sense current.
@@ -50,19 +51,24 @@
 //! 2. [`params`]: device parameters, defaults (the paper's device), validation, derived values.
 //! 3. [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
 //! 4. [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
-//! 5. On the device only, independent of each other:
-//!    [`calibrate`](mod@calibrate) (closed-form eigenmode coefficients and tuning gain from
-//!    modal analysis), [`response`] (frequency responses, resonance tracking, rate response by
-//!    sidebands), [`carrier`] (the carrier-level time-domain ODE of the mechanical part),
-//!    [`electronics`] (NCO, PLL design, demodulators and filters), [`noise_model`] (the noise
-//!    sources and their discretization), `serial` (the byte format of a saved state, private).
-//! 6. [`analysis`]: the device figures (scale factor, bandwidths, quadrature, TCF, …).
-//! 7. [`closed_loop`]: the closed-loop [`Gyro`] in its two fidelities — inside it `io`
+//! 5. On the device only, independent of each other: [`response`] (frequency responses,
+//!    resonance tracking, rate response by sidebands, feedthrough), [`transmission`] (S21
+//!    between 50 Ω ports), [`carrier`] (the carrier-level time-domain ODE of the mechanical
+//!    part), [`electronics`] (NCO, PLL design, demodulators and filters, coefficient
+//!    resolutions), [`noise_model`] (the noise sources and their discretization), `serial`
+//!    (the byte format of a saved state, private).
+//! 6. [`calibrate`](mod@calibrate): closed-form eigenmode coefficients and tuning gain from
+//!    modal analysis, on the interface's grids.
+//! 7. [`analysis`]: the device figures (scale factor, bandwidths, quadrature, S21, TCF, …).
+//! 8. [`servo`]: the mode-matching servo's parameters and design.
+//! 9. [`closed_loop`]: the closed-loop [`Gyro`] in its two fidelities — inside it `io`
 //!    (configuration, inputs, outputs) ← `model` (the step model and right-hand sides) ←
 //!    `gyro` (the `Gyro`) ← `serialize`.
-//! 8. [`config`]: the table of named parameters (the FMU parameter names), over
-//!    [`GyroConfig`] and [`Inputs`].
-//! 9. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
+//! 10. On the closed loop: [`temperature`] (Fig. 6 and temperature ramps), [`budget`] (the
+//!     closed-form noise budget).
+//! 11. [`config`]: the table of named parameters (the FMU parameter names), over
+//!     [`GyroConfig`] and [`Inputs`].
+//! 12. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
 //!
 //! This file only declares the modules and re-exports the types a user needs most.
 
