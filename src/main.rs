@@ -19,6 +19,9 @@
 //!   temperature ramp with and without the mode-matching servo.
 //! - `eigengyro noise-budget [--temperature-flicker K] [--json]`: the closed-form ARW and
 //!   bias-instability contributions.
+//! - `eigengyro population SPEC --out DIR [--devices N] [--threads T] [--shard K/M] [--json]
+//!   [--sweep NAME=V1,...]` and `eigengyro population merge DIR... --out DIR`: Monte-Carlo
+//!   yield over fabrication variation (`devices.csv`, `summary.json`, histograms).
 //!
 //! Parameter names for `--set` are the FMU parameter names (DESIGN.md section 7), prefixed
 //! by the instance name (`EigenGyro.split_ppm=50`) where several FMUs take part. Every
@@ -68,6 +71,12 @@ enum Command {
     /// contributions with the parameter values they used.
     #[command(name = "noise-budget")]
     NoiseBudget(commands::budget::Args),
+    /// Monte-Carlo yield over fabrication variation: draw each device from a TOML spec,
+    /// calibrate it as the interface would (eigenmode or conventional operation), compute
+    /// every analyze figure (and, with noise_seconds > 0, ARW and bias instability from a
+    /// noisy run), judge it against the criteria; write DIR/devices.csv, DIR/summary.json
+    /// and histograms. `population merge DIR... --out DIR` merges --shard runs.
+    Population(commands::population::Args),
 }
 
 fn main() -> ExitCode {
@@ -82,6 +91,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(&a),
         Command::Temperature(a) => commands::temperature::run(&a),
         Command::NoiseBudget(a) => commands::budget::run(&a),
+        Command::Population(a) => commands::population::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

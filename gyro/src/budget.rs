@@ -32,7 +32,7 @@
 //!   explain (the paper: "limited by the excess noise of the discrete electronics").
 
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_interface, interface_setting};
+use crate::calibrate::calibrate_for;
 use crate::closed_loop::{GyroConfig, Inputs};
 use crate::device::{Gyroscope, Setting};
 use crate::error::GyroError;
@@ -112,16 +112,17 @@ pub fn noise_budget(
         sense_phase_deg: el.sense_phase_deg,
         alpha_resolution: el.alpha_resolution,
         tuning_gain_resolution: el.tuning_gain_resolution,
+        tuning_gain_limit: el.tuning_gain_limit,
     };
     let at = |temp: f64| -> Result<(OperatingPoint, f64), GyroError> {
         let model = gyro.model(temp)?;
-        let cal = calibrate_interface(&model, el.alpha_resolution, el.tuning_gain_resolution)?;
+        let cal = calibrate_for(&model, &el.resolution())?;
         let requested = Setting {
             alpha_in: inputs.alpha_in,
             alpha_out: inputs.alpha_out,
             tuning_gain: inputs.tuning_gain,
         };
-        let setting = interface_setting(cal.setting, el, requested);
+        let setting = el.applied_setting(cal.setting, requested);
         let c = Conditions {
             temperature: temp,
             ..cond
@@ -149,7 +150,7 @@ pub fn noise_budget(
         let model = |temp: f64| gyro.model(temp);
         let zro = |temp: f64| -> Result<f64, GyroError> {
             let m = model(temp)?;
-            let cal = calibrate_interface(&m, el.alpha_resolution, el.tuning_gain_resolution)?;
+            let cal = calibrate_for(&m, &el.resolution())?;
             let o = OperatingPoint::new(&m, op.setting, &cal)?;
             let c = Conditions {
                 temperature: temp,

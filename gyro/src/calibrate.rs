@@ -34,6 +34,16 @@
 //! The split after tuning is then computed again by a modal analysis of the tuned
 //! stiffness (symmetric when `u_in = u_out`, otherwise the general eigenvalues of `M⁻¹K`).
 //!
+//! # What the interface applies
+//! A [`Resolution`] says what the interface can set: `α` in steps of `alpha_resolution`
+//! (rounded before the tuning gain is computed for the rounded `α`), and the tuning gain in
+//! steps of `r = tuning_gain_resolution` within `±L`, `L = tuning_gain_limit`: the closed-form
+//! `g` is rounded to the nearest multiple of `r`, then clipped to the largest applicable
+//! magnitude `L_r = r ⌊L/r⌋` (`L` itself for `r = 0`), so the applied gain is always one the
+//! interface can represent ([`Resolution::tuning_gain`]). The split after tuning is that of the
+//! applied gain. The closed loop's `auto_align` and the population studies both calibrate
+//! through [`calibrate_for`].
+//!
 //! # Quantized coefficients: what the interface does
 //! With `α` on a grid of step `r` (`alpha_resolution`), the virtual electrodes sit off the
 //! drive mode by angles `δ_in`, `δ_out` (`δ ≈ 1.34 Δα` for the default pair). Then no tuning
@@ -71,8 +81,8 @@
 //! [`DeviceModel::applied_tuning_gain`] of it (the pickoff feedthrough scales the tuning by
 //! `1/(1 − ε)`, see [`device`](crate::device)).
 
+use crate::contract::Electronic;
 use crate::device::{DeviceModel, Setting};
-use crate::electronics::Electronics;
 use crate::error::GyroError;
 use faer::{Mat, MatRef, Side};
 use solver::modal::Modes;
@@ -180,6 +190,65 @@ pub fn quantize(alpha: f64, resolution: f64) -> f64 {
     }
 }
 
+/// What the interface can apply (see "What the interface applies" in the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// Step of the eigenmode coefficients (`0` = exact).
+    pub alpha: f64,
+    /// Step of the tuning gain (`0` = exact).
+    pub tuning_gain: f64,
+    /// Largest applicable `|tuning gain|`.
+    pub tuning_gain_limit: f64,
+}
+
+impl Resolution {
+    /// Exact coefficients and an exact, unlimited tuning gain.
+    pub const EXACT: Resolution = Resolution {
+        alpha: 0.0,
+        tuning_gain: 0.0,
+        tuning_gain_limit: f64::INFINITY,
+    };
+
+    /// The interface of coefficient step `alpha`, tuning-gain step `tuning_gain` and limit
+    /// `tuning_gain_limit`.
+    pub const fn new(alpha: f64, tuning_gain: f64, tuning_gain_limit: f64) -> Self {
+        Resolution {
+            alpha,
+            tuning_gain,
+            tuning_gain_limit,
+        }
+    }
+
+    /// Check the values against the ranges of `alpha_resolution`,
+    /// `tuning_gain_resolution` and `tuning_gain_limit` in the contract table (the limit
+    /// may also be unlimited, as in [`EXACT`](Self::EXACT)).
+    pub fn validate(&self) -> Result<(), GyroError> {
+        Electronic::AlphaResolution.entry().check(self.alpha)?;
+        Electronic::TuningGainResolution
+            .entry()
+            .check(self.tuning_gain)?;
+        if self.tuning_gain_limit != f64::INFINITY {
+            Electronic::TuningGainLimit
+                .entry()
+                .check(self.tuning_gain_limit)?;
+        }
+        Ok(())
+    }
+
+    /// The tuning gain the interface applies for the wanted `g`: rounded to a multiple of
+    /// the step, then clipped to the largest applicable magnitude `r ⌊L/r⌋` (`L` for an
+    /// exact gain).
+    pub fn tuning_gain(&self, g: f64) -> f64 {
+        let r = self.tuning_gain;
+        let limit = if r > 0.0 && self.tuning_gain_limit.is_finite() {
+            (self.tuning_gain_limit / r).floor() * r
+        } else {
+            self.tuning_gain_limit
+        };
+        quantize(g, r).clamp(-limit, limit)
+    }
+}
+
 /// Closed-form alignment and tuning for a device (see the module docs), with exact
 /// coefficients.
 pub fn calibrate(model: &DeviceModel) -> Result<Calibration, GyroError> {
@@ -192,32 +261,13 @@ pub fn calibrate_quantized(
     model: &DeviceModel,
     alpha_resolution: f64,
 ) -> Result<Calibration, GyroError> {
-    calibrate_with(model, alpha_resolution, |g| g)
-}
-
-/// As [`calibrate_quantized`], with the tuning gain applied on the grid of step
-/// `gain_resolution` as well (`0` = exact): what the interface of `Electronics` sets.
-pub fn calibrate_interface(
-    model: &DeviceModel,
-    alpha_resolution: f64,
-    gain_resolution: f64,
-) -> Result<Calibration, GyroError> {
-    GyroError::check_non_negative("tuning_gain_resolution", gain_resolution)?;
-    calibrate_with(model, alpha_resolution, |g| quantize(g, gain_resolution))
-}
-
-/// The setting the interface applies at initialization: the calibrated one with
-/// `auto_align`, else the `requested` coefficients and gain on their grids.
-pub fn interface_setting(calibrated: Setting, el: &Electronics, requested: Setting) -> Setting {
-    if el.auto_align {
-        calibrated
-    } else {
-        Setting {
-            alpha_in: quantize(requested.alpha_in, el.alpha_resolution),
-            alpha_out: quantize(requested.alpha_out, el.alpha_resolution),
-            tuning_gain: quantize(requested.tuning_gain, el.tuning_gain_resolution),
-        }
-    }
+    calibrate_for(
+        model,
+        &Resolution {
+            alpha: alpha_resolution,
+            ..Resolution::EXACT
+        },
+    )
 }
 
 /// The grid neighbours `(below, above)` of `alpha` on the grid of step `resolution` (both
@@ -265,14 +315,14 @@ fn split_minimizing_gain(k: MatRef<'_, f64>, k_ref: f64, u: &[f64], w: &[f64]) -
     (a2 > 0.0 && a2.is_finite() && a1.is_finite()).then(|| -a1 / (2.0 * a2))
 }
 
-/// As [`calibrate_quantized`], with `applied` mapping the wanted tuning gain to the one the
-/// interface applies (its own step and range; the identity for an exact gain).
-pub fn calibrate_with(
-    model: &DeviceModel,
-    alpha_resolution: f64,
-    applied: impl Fn(f64) -> f64,
-) -> Result<Calibration, GyroError> {
-    GyroError::check_non_negative("alpha_resolution", alpha_resolution)?;
+/// Closed-form alignment and tuning as an interface of resolution `r` applies them
+/// ("What the interface applies", "Quantized coefficients" in the module docs): `α` on its
+/// grid, the split-minimizing gain for it, applied on the gain's grid within its limit
+/// ([`Resolution::tuning_gain`]).
+pub fn calibrate_for(model: &DeviceModel, r: &Resolution) -> Result<Calibration, GyroError> {
+    r.validate()?;
+    let alpha_resolution = r.alpha;
+    let applied = |g: f64| r.tuning_gain(g);
     let modes = Modes::new(model.mass(), model.stiffness())?;
     let ((a_in, a_out), (d, s)) = exact_alignment(model, &modes)?;
     let phi_d = column(modes.shapes(), d);
@@ -305,7 +355,10 @@ pub fn calibrate_with(
                 alpha_out,
                 tuning_gain: applied(model.applied_tuning_gain(effective)),
             };
-            let cal = calibration_at(model, &modes, (d, s), setting, [a_in, a_out])?;
+            let cal = Calibration {
+                alpha_exact: [a_in, a_out],
+                ..calibration_at(model, &modes, (d, s), setting)?
+            };
             let zro = zero_rate_admittance(model, &setting, cal.tuned_hz[0])?;
             if best.as_ref().is_none_or(|(bz, _)| zro < *bz) {
                 best = Some((zro, cal));
@@ -326,13 +379,13 @@ fn zero_rate_admittance(model: &DeviceModel, s: &Setting, f_hz: f64) -> Result<f
 
 /// The [`Calibration`] of `setting` on a device whose modes are `modes` and whose
 /// gyroscopic pair is `(drive, sense)`: the fabricated and tuned frequencies of the pair and
-/// the residual coupling at that setting; `alpha_exact` the closed-form coefficients.
+/// the residual coupling at that setting; `alpha_exact` the setting's own coefficients
+/// ([`calibrate_for`] puts the closed-form ones there).
 pub fn calibration_at(
     model: &DeviceModel,
     modes: &Modes,
     (d, s): (usize, usize),
     setting: Setting,
-    alpha_exact: [f64; 2],
 ) -> Result<Calibration, GyroError> {
     let u_in = model.drive_pair().virtual_electrode(setting.alpha_in);
     let fabricated = modes.omega()?;
@@ -367,7 +420,7 @@ pub fn calibration_at(
         fabricated_hz: [fabricated[d] * to_hz, fabricated[s] * to_hz],
         tuned_hz: [td * to_hz, ts * to_hz],
         residual_coupling: dot(&s_out, &ku) / model.k_ref(),
-        alpha_exact,
+        alpha_exact: [setting.alpha_in, setting.alpha_out],
     })
 }
 

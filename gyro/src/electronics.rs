@@ -53,6 +53,9 @@
 //! `pll_locked` when `|θ| < 0.1 rad` and the drive amplitude `|I_d + jQ_d|` exceeds half of
 //! its calibrated steady value.
 
+use crate::calibrate::{quantize, Resolution};
+use crate::contract::Electronic;
+use crate::device::Setting;
 use crate::error::{GyroError, Rule};
 
 /// Electronics parameters (DESIGN.md section 7 names).
@@ -71,44 +74,80 @@ pub struct Electronics {
     /// Step of the eigenmode coefficients (0 = exact). Default
     /// [`DEFAULT_ALPHA_RESOLUTION`], fitted to the paper's quadrature reduction.
     pub alpha_resolution: f64,
-    /// Step of the tuning gain (0 = exact). Default [`DEFAULT_TUNING_GAIN_RESOLUTION`], a
-    /// stated level.
+    /// Step of the applied tuning gain (0 = exact). Default
+    /// [`DEFAULT_TUNING_GAIN_RESOLUTION`], a stated level.
     pub tuning_gain_resolution: f64,
+    /// Largest `|tuning gain|` the interface can apply (at most the `tuning_gain` input's
+    /// range, [`TUNING_GAIN_MAX`](crate::contract::TUNING_GAIN_MAX)).
+    pub tuning_gain_limit: f64,
 }
 
 /// Default `alpha_resolution`, **fitted**: 1/200, the step at which the default device's
 /// quadrature reduction (RMS over the quantization cell, [`analysis`](crate::analysis)) is
 /// 35.7 dB, the paper's "~35 dB" — the resolution of the paper's potentiometers is not
 /// given, this is what its figure implies. Finer steps give more (6 dB per halving).
-pub const DEFAULT_ALPHA_RESOLUTION: f64 = 0.005;
+pub const DEFAULT_ALPHA_RESOLUTION: f64 = Electronic::AlphaResolution.start();
 
 /// Default `tuning_gain_resolution`, a **stated level**: a 28-bit signed coefficient over
 /// the ±0.5 range of the `tuning_gain` input, `2⁻²⁷` ≈ 7.5e-9, which leaves at most
 /// `2⁻²⁸` ≈ 0.002 ppm of split (`Δf/f = Δg/2`). The paper's FPGA word length is not given.
-pub const DEFAULT_TUNING_GAIN_RESOLUTION: f64 = 1.0 / 134_217_728.0;
+pub const DEFAULT_TUNING_GAIN_RESOLUTION: f64 = Electronic::TuningGainResolution.start();
 
 impl Default for Electronics {
+    /// The start values of the contract table.
     fn default() -> Self {
-        Electronics {
-            pll_bandwidth_hz: 50.0,
-            lpf_cutoff_hz: 1000.0,
+        let mut e = Electronics {
+            pll_bandwidth_hz: 0.0,
+            lpf_cutoff_hz: 0.0,
             sense_phase_deg: 0.0,
-            start_locked: true,
-            auto_align: true,
-            alpha_resolution: DEFAULT_ALPHA_RESOLUTION,
-            tuning_gain_resolution: DEFAULT_TUNING_GAIN_RESOLUTION,
+            start_locked: false,
+            auto_align: false,
+            alpha_resolution: 0.0,
+            tuning_gain_resolution: 0.0,
+            tuning_gain_limit: 0.0,
+        };
+        for f in Electronic::ALL {
+            e.set(f, f.start());
         }
+        e
     }
 }
 
 impl Electronics {
-    /// Check the values against a device of nominal frequency `f0` (Hz).
+    /// The value of one parameter (a Boolean as 0 or 1).
+    pub fn get(&self, f: Electronic) -> f64 {
+        match f {
+            Electronic::PllBandwidthHz => self.pll_bandwidth_hz,
+            Electronic::LpfCutoffHz => self.lpf_cutoff_hz,
+            Electronic::SensePhaseDeg => self.sense_phase_deg,
+            Electronic::StartLocked => f64::from(u8::from(self.start_locked)),
+            Electronic::AutoAlign => f64::from(u8::from(self.auto_align)),
+            Electronic::AlphaResolution => self.alpha_resolution,
+            Electronic::TuningGainResolution => self.tuning_gain_resolution,
+            Electronic::TuningGainLimit => self.tuning_gain_limit,
+        }
+    }
+
+    /// Set one parameter (a Boolean is true for any value but 0; checks happen in
+    /// [`validate`](Self::validate)).
+    pub fn set(&mut self, f: Electronic, v: f64) {
+        match f {
+            Electronic::PllBandwidthHz => self.pll_bandwidth_hz = v,
+            Electronic::LpfCutoffHz => self.lpf_cutoff_hz = v,
+            Electronic::SensePhaseDeg => self.sense_phase_deg = v,
+            Electronic::StartLocked => self.start_locked = v != 0.0,
+            Electronic::AutoAlign => self.auto_align = v != 0.0,
+            Electronic::AlphaResolution => self.alpha_resolution = v,
+            Electronic::TuningGainResolution => self.tuning_gain_resolution = v,
+            Electronic::TuningGainLimit => self.tuning_gain_limit = v,
+        }
+    }
+
+    /// Check the values against their ranges in the contract table and a device of
+    /// nominal frequency `f0` (Hz).
     pub fn validate(&self, f0: f64) -> Result<(), GyroError> {
-        for (name, v) in [
-            ("pll_bandwidth_hz", self.pll_bandwidth_hz),
-            ("lpf_cutoff_hz", self.lpf_cutoff_hz),
-        ] {
-            GyroError::check_positive(name, v)?;
+        for f in Electronic::ALL {
+            f.entry().check(self.get(f))?;
         }
         // The demodulators must separate baseband from the 2 f0 products.
         if self.lpf_cutoff_hz > 0.05 * f0 {
@@ -120,9 +159,32 @@ impl Electronics {
                 rule: Rule::CutoffBelowCarrier,
             });
         }
-        GyroError::check_finite("sense_phase_deg", self.sense_phase_deg)?;
-        GyroError::check_non_negative("alpha_resolution", self.alpha_resolution)?;
-        GyroError::check_non_negative("tuning_gain_resolution", self.tuning_gain_resolution)
+        // The resolution's three values were checked in the loop.
+        Ok(())
+    }
+
+    /// The setting the interface applies at initialization: the calibrated one with
+    /// `auto_align`, else the `requested` coefficients and gain on their grids (the gain
+    /// within its limit).
+    pub fn applied_setting(&self, calibrated: Setting, requested: Setting) -> Setting {
+        if self.auto_align {
+            calibrated
+        } else {
+            Setting {
+                alpha_in: quantize(requested.alpha_in, self.alpha_resolution),
+                alpha_out: quantize(requested.alpha_out, self.alpha_resolution),
+                tuning_gain: self.resolution().tuning_gain(requested.tuning_gain),
+            }
+        }
+    }
+
+    /// What the interface can apply: coefficient step, tuning-gain step and range.
+    pub fn resolution(&self) -> Resolution {
+        Resolution::new(
+            self.alpha_resolution,
+            self.tuning_gain_resolution,
+            self.tuning_gain_limit,
+        )
     }
 }
 

@@ -48,17 +48,20 @@
 //! item from the module that defines it, never through this file's re-exports):
 //!
 //! 1. [`error`]: [`GyroError`] and its typed parts (ranges, rules, state faults).
-//! 2. [`params`]: device parameters, defaults (the paper's device), validation, derived values.
-//! 3. [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
-//! 4. [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
-//! 5. On the device only, independent of each other: [`response`] (frequency responses,
-//!    resonance tracking, rate response by sidebands, feedthrough), [`transmission`] (S21
-//!    between 50 Ω ports), [`carrier`] (the carrier-level time-domain ODE of the mechanical
-//!    part), [`electronics`] (NCO, PLL design, demodulators and filters, coefficient
-//!    resolutions), [`noise_model`] (the noise sources and their discretization), `serial`
-//!    (the byte format of a saved state, private).
-//! 6. [`calibrate`](mod@calibrate): closed-form eigenmode coefficients and tuning gain from
-//!    modal analysis, on the interface's grids.
+//! 2. [`contract`]: the one table of every named variable (inputs, outputs, parameters,
+//!    calculated parameters: causality, kind, unit, start, range, description) and the
+//!    typed keys of its accessors; the source of the named configuration, every range
+//!    check and the FMU's variables.
+//! 3. [`params`]: device parameters, defaults (the paper's device), validation, derived values.
+//! 4. [`electrodes`]: electrode pairs and virtual electrodes `u(α)`.
+//! 5. [`device`]: the N-DOF description ([`DeviceModel`]) and the 2-DOF [`Gyroscope`].
+//! 6. On the device only: [`calibrate`](mod@calibrate) (closed-form eigenmode coefficients
+//!    and tuning gain from modal analysis, on the interface's grids), [`response`]
+//!    (frequency responses, resonance tracking, rate response by sidebands, feedthrough),
+//!    [`transmission`] (S21 between 50 Ω ports), [`carrier`] (the carrier-level time-domain
+//!    ODE of the mechanical part), [`electronics`] (NCO, PLL design, demodulators and
+//!    filters, the interface's resolutions), [`noise_model`] (the noise sources and their
+//!    discretization), `serial` (the byte format of a saved state, private).
 //! 7. [`analysis`]: the device figures (scale factor, bandwidths, quadrature, S21, TCF, …).
 //! 8. [`servo`]: the mode-matching servo's parameters and design.
 //! 9. [`closed_loop`]: the closed-loop [`Gyro`] in its two fidelities — inside it `io`
@@ -66,9 +69,12 @@
 //!    `gyro` (the `Gyro`) ← `serialize`.
 //! 10. On the closed loop: [`temperature`] (Fig. 6 and temperature ramps), [`budget`] (the
 //!     closed-form noise budget).
-//! 11. [`config`]: the table of named parameters (the FMU parameter names), over
-//!     [`GyroConfig`] and [`Inputs`].
+//! 11. [`config`]: the named configuration [`Config`] over [`GyroConfig`] and [`Inputs`],
+//!     read and written by the contract's names.
 //! 12. [`crosscheck`]: the two fidelities run side by side on the same scenarios.
+//! 13. [`zero_rate`]: zero-rate noise runs and their Allan reads (ARW, bias instability).
+//! 14. [`population`]: Monte-Carlo studies over fabrication variation (yield): the spec,
+//!     the per-device pipeline, the devices table and the summary.
 //!
 //! This file only declares the modules and re-exports the types a user needs most.
 
@@ -80,6 +86,7 @@ pub mod calibrate;
 pub mod carrier;
 pub mod closed_loop;
 pub mod config;
+pub mod contract;
 pub mod crosscheck;
 pub mod device;
 pub mod electrodes;
@@ -87,11 +94,13 @@ pub mod electronics;
 pub mod error;
 pub mod noise_model;
 pub mod params;
+pub mod population;
 pub mod response;
 mod serial;
 pub mod servo;
 pub mod temperature;
 pub mod transmission;
+pub mod zero_rate;
 
 pub use analysis::{analyze, Figures};
 pub use calibrate::{calibrate, Calibration};

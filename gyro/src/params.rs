@@ -70,7 +70,8 @@
 //! section 6); [`Preset::PaperMeasured`] changes what the paper measured differently: see
 //! [`DeviceParams::preset`] (and [`DeviceParams::preset_of`] back).
 
-use crate::error::{GyroError, Range, Rule};
+use crate::contract::Device;
+use crate::error::{GyroError, Rule};
 
 /// Reference temperature of the parameters (K).
 pub const T_REF: f64 = 300.0;
@@ -78,42 +79,33 @@ pub const T_REF: f64 = 300.0;
 /// Boltzmann constant (J/K).
 pub const K_BOLTZMANN: f64 = 1.380_649e-23;
 
-/// Accepted `split_ppm`: a split of 2e6 ppm would put mode 1 at zero frequency.
-pub const SPLIT_PPM_RANGE: Range = Range::closed_open(0.0, 1e6);
-
-/// Accepted `electrode_pair_angle_deg` (degrees): the electrodes of a pair span the plane.
-pub const ELECTRODE_PAIR_ANGLE_RANGE: Range = Range::open(0.0, 180.0);
-
-/// Accepted `q_difference_pct`: both modes keep a positive Q.
-pub const Q_DIFFERENCE_PCT_RANGE: Range = Range::open(-200.0, 200.0);
-
 /// Default `split_tc2_ppm_per_K2` (ppm/K²), fitted to Fig. 6: the split is largest at
 /// `T_ref` (the paper: "the maximum frequency split ... is 107 ppm") and 6 ppm smaller at
 /// +100 °C (the paper's 6 ppm variation over −40…+100 °C): `−6 / 73.15²`.
-pub const DEFAULT_SPLIT_TC2: f64 = -6.0 / (73.15 * 73.15);
+pub const DEFAULT_SPLIT_TC2: f64 = Device::SplitTc2PpmPerK2.start();
 
 /// Default `q_tc_ppm_per_K` (ppm/K), fitted to Fig. 6: 2.2 % over the 140 K of −40…+100 °C.
 /// The paper gives the size of the variation, not its sign; Q falling with temperature (as
 /// thermoelastic and piezoelectric losses grow) is this model's assumption.
-pub const DEFAULT_Q_TC: f64 = -2.2e4 / 140.0;
+pub const DEFAULT_Q_TC: f64 = Device::QTcPpmPerK.start();
 
 /// Default `q_difference_pct`, fitted to Fig. 6: the paper's largest difference between the
 /// two modes' Q (3.2 %), held over the range (both modes share `q_tc_ppm_per_K`). Which mode
 /// has the higher Q the paper does not say; eigenmode 1 (the drive mode) here.
-pub const DEFAULT_Q_DIFFERENCE_PCT: f64 = 3.2;
+pub const DEFAULT_Q_DIFFERENCE_PCT: f64 = Device::QDifferencePct.start();
 
 /// Default `static_capacitance` (F): `ε₀ ε_r A / t` of one electrode pair, an estimate from
 /// the paper's geometry — AlN `t` = 1.3 µm, `ε_r` = 10, two of the eight electrodes of the
 /// 400/700 µm annulus at 80 % coverage, `A` = 0.21 mm² — not a measured value.
-pub const DEFAULT_STATIC_CAPACITANCE: f64 = 14e-12;
+pub const DEFAULT_STATIC_CAPACITANCE: f64 = Device::StaticCapacitance.start();
 
 /// Default `feedthrough_sense` (F): residual drive-to-sense capacitance after the two sense
 /// pairs' differential cancellation, a stated level (the paper gives none).
-pub const DEFAULT_FEEDTHROUGH_SENSE: f64 = 1e-15;
+pub const DEFAULT_FEEDTHROUGH_SENSE: f64 = Device::FeedthroughSense.start();
 
 /// Default `feedthrough_pickoff` (F): drive-to-pickoff parasitic capacitance (board and
 /// package, single-ended), a stated level (the paper gives none).
-pub const DEFAULT_FEEDTHROUGH_PICKOFF: f64 = 10e-15;
+pub const DEFAULT_FEEDTHROUGH_PICKOFF: f64 = Device::FeedthroughPickoff.start();
 
 /// `motional_resistance` of [`Preset::PaperMeasured`] (Ω): the paper's "~1300 Ω", read from
 /// the −23 dB drive transmission at resonance of Fig. 4 (`S21 = 100/(100 + R_m)` between
@@ -225,31 +217,36 @@ pub struct DeviceParams {
 }
 
 impl Default for DeviceParams {
-    /// The paper's simulated device (DESIGN.md section 6, [`Preset::PaperSimulated`]).
+    /// The paper's simulated device (DESIGN.md section 6, [`Preset::PaperSimulated`]): the
+    /// start values of the contract table.
     fn default() -> Self {
-        DeviceParams {
-            f0: 3.15e6,
-            quality_factor: 6300.0,
-            split_ppm: 107.0,
-            misalignment_deg: 10.0,
+        let mut p = DeviceParams {
+            f0: 0.0,
+            quality_factor: 0.0,
+            split_ppm: 0.0,
+            misalignment_deg: 0.0,
             q_mismatch_ppm: 0.0,
             cross_damping_ppm: 0.0,
-            angular_gain: 0.876,
-            effective_mass: 20e-9,
-            motional_resistance: 1082.0,
-            sense_coupling_ratio: 2.0,
-            electrode_pair_angle_deg: 90.0,
-            tcf_ppm_per_k: -12.0,
+            angular_gain: 0.0,
+            effective_mass: 0.0,
+            motional_resistance: 0.0,
+            sense_coupling_ratio: 0.0,
+            electrode_pair_angle_deg: 0.0,
+            tcf_ppm_per_k: 0.0,
             tcf2_ppm_per_k2: 0.0,
             split_tc_ppm_per_k: 0.0,
-            split_tc2_ppm_per_k2: DEFAULT_SPLIT_TC2,
-            q_tc_ppm_per_k: DEFAULT_Q_TC,
-            q_difference_pct: DEFAULT_Q_DIFFERENCE_PCT,
+            split_tc2_ppm_per_k2: 0.0,
+            q_tc_ppm_per_k: 0.0,
+            q_difference_pct: 0.0,
             damping_axis_offset_deg: 0.0,
-            static_capacitance: DEFAULT_STATIC_CAPACITANCE,
-            feedthrough_sense: DEFAULT_FEEDTHROUGH_SENSE,
-            feedthrough_pickoff: DEFAULT_FEEDTHROUGH_PICKOFF,
+            static_capacitance: 0.0,
+            feedthrough_sense: 0.0,
+            feedthrough_pickoff: 0.0,
+        };
+        for f in Device::ALL {
+            *p.field_mut(f) = f.start();
         }
+        p
     }
 }
 
@@ -379,53 +376,67 @@ pub struct TemperatureFactors {
 }
 
 impl DeviceParams {
-    /// Check every parameter; the error names the parameter and its bad value.
+    /// The value of one parameter.
+    pub fn get(&self, f: Device) -> f64 {
+        match f {
+            Device::F0 => self.f0,
+            Device::QualityFactor => self.quality_factor,
+            Device::SplitPpm => self.split_ppm,
+            Device::MisalignmentDeg => self.misalignment_deg,
+            Device::QMismatchPpm => self.q_mismatch_ppm,
+            Device::CrossDampingPpm => self.cross_damping_ppm,
+            Device::AngularGain => self.angular_gain,
+            Device::EffectiveMass => self.effective_mass,
+            Device::MotionalResistance => self.motional_resistance,
+            Device::SenseCouplingRatio => self.sense_coupling_ratio,
+            Device::ElectrodePairAngleDeg => self.electrode_pair_angle_deg,
+            Device::TcfPpmPerK => self.tcf_ppm_per_k,
+            Device::Tcf2PpmPerK2 => self.tcf2_ppm_per_k2,
+            Device::SplitTcPpmPerK => self.split_tc_ppm_per_k,
+            Device::SplitTc2PpmPerK2 => self.split_tc2_ppm_per_k2,
+            Device::QTcPpmPerK => self.q_tc_ppm_per_k,
+            Device::QDifferencePct => self.q_difference_pct,
+            Device::DampingAxisOffsetDeg => self.damping_axis_offset_deg,
+            Device::StaticCapacitance => self.static_capacitance,
+            Device::FeedthroughSense => self.feedthrough_sense,
+            Device::FeedthroughPickoff => self.feedthrough_pickoff,
+        }
+    }
+
+    /// The field of one parameter.
+    pub fn field_mut(&mut self, f: Device) -> &mut f64 {
+        match f {
+            Device::F0 => &mut self.f0,
+            Device::QualityFactor => &mut self.quality_factor,
+            Device::SplitPpm => &mut self.split_ppm,
+            Device::MisalignmentDeg => &mut self.misalignment_deg,
+            Device::QMismatchPpm => &mut self.q_mismatch_ppm,
+            Device::CrossDampingPpm => &mut self.cross_damping_ppm,
+            Device::AngularGain => &mut self.angular_gain,
+            Device::EffectiveMass => &mut self.effective_mass,
+            Device::MotionalResistance => &mut self.motional_resistance,
+            Device::SenseCouplingRatio => &mut self.sense_coupling_ratio,
+            Device::ElectrodePairAngleDeg => &mut self.electrode_pair_angle_deg,
+            Device::TcfPpmPerK => &mut self.tcf_ppm_per_k,
+            Device::Tcf2PpmPerK2 => &mut self.tcf2_ppm_per_k2,
+            Device::SplitTcPpmPerK => &mut self.split_tc_ppm_per_k,
+            Device::SplitTc2PpmPerK2 => &mut self.split_tc2_ppm_per_k2,
+            Device::QTcPpmPerK => &mut self.q_tc_ppm_per_k,
+            Device::QDifferencePct => &mut self.q_difference_pct,
+            Device::DampingAxisOffsetDeg => &mut self.damping_axis_offset_deg,
+            Device::StaticCapacitance => &mut self.static_capacitance,
+            Device::FeedthroughSense => &mut self.feedthrough_sense,
+            Device::FeedthroughPickoff => &mut self.feedthrough_pickoff,
+        }
+    }
+
+    /// Check every parameter against its range in the contract table, then the rule
+    /// between the two damping parameters; the error names the parameter, its value and
+    /// the range or rule.
     pub fn validate(&self) -> Result<(), GyroError> {
-        let positive = [
-            ("f0", self.f0),
-            ("quality_factor", self.quality_factor),
-            ("effective_mass", self.effective_mass),
-            ("motional_resistance", self.motional_resistance),
-            ("angular_gain", self.angular_gain),
-            ("sense_coupling_ratio", self.sense_coupling_ratio),
-        ];
-        for (name, value) in positive {
-            GyroError::check_positive(name, value)?;
+        for f in Device::ALL {
+            f.entry().check(self.get(f))?;
         }
-        let finite = [
-            ("misalignment_deg", self.misalignment_deg),
-            ("q_mismatch_ppm", self.q_mismatch_ppm),
-            ("cross_damping_ppm", self.cross_damping_ppm),
-            ("tcf_ppm_per_K", self.tcf_ppm_per_k),
-            ("tcf2_ppm_per_K2", self.tcf2_ppm_per_k2),
-            ("split_tc_ppm_per_K", self.split_tc_ppm_per_k),
-            ("split_tc2_ppm_per_K2", self.split_tc2_ppm_per_k2),
-            ("q_tc_ppm_per_K", self.q_tc_ppm_per_k),
-            ("damping_axis_offset_deg", self.damping_axis_offset_deg),
-        ];
-        for (name, value) in finite {
-            GyroError::check_finite(name, value)?;
-        }
-        for (name, value) in [
-            ("static_capacitance", self.static_capacitance),
-            ("feedthrough_sense", self.feedthrough_sense),
-            ("feedthrough_pickoff", self.feedthrough_pickoff),
-        ] {
-            GyroError::check_non_negative(name, value)?;
-        }
-        // A split of 2e6 ppm would put mode 1 at zero frequency (ρ = 1).
-        GyroError::check_range("split_ppm", self.split_ppm, SPLIT_PPM_RANGE)?;
-        GyroError::check_range(
-            "electrode_pair_angle_deg",
-            self.electrode_pair_angle_deg,
-            ELECTRODE_PAIR_ANGLE_RANGE,
-        )?;
-        // Both modes keep a positive Q: |d|/2 < 1.
-        GyroError::check_range(
-            "q_difference_pct",
-            self.q_difference_pct,
-            Q_DIFFERENCE_PCT_RANGE,
-        )?;
         // Each mode's damping must stay positive.
         let qm = self.q_mismatch_ppm * 1e-6 / 2.0;
         let cx = self.cross_damping_ppm * 1e-6;

@@ -1,13 +1,15 @@
 //! Byte-level helpers of the saved gyro state format (`Gyro::serialize`; little-endian, no
 //! pointers).
 //!
-//! # Format (version 4: version 3 with the device's temperature curves, Q difference,
-//! damping axis and port capacitances, the step means and the step integrals of the state;
-//! version 3: the filter states in channel-pair order, see `electronics::idx`; version 2
-//! added the noise configuration and generator state)
+//! # Format (version 5: version 4 with the device's temperature curves, Q difference,
+//! damping axis and port capacitances, the servo's configuration, constants and state, the
+//! step means and the step-integral and lock-in states; version 4 added the tuning-gain
+//! resolution and limit after `alpha_resolution`; version 3 put the filter states in
+//! channel-pair order, see `electronics::idx`; version 2 added the noise configuration and
+//! generator state)
 //! ```text
 //! magic    8 bytes  "EGYROST\0"
-//! version  u32 LE   4
+//! version  u32 LE   5
 //! length   u64 LE   payload bytes
 //! payload  length bytes (fields in the order of `Gyro::serialize`; f64 as IEEE bits LE,
 //!          u64/u32 LE, bool and enum as one byte)
@@ -20,7 +22,7 @@
 use crate::error::{GyroError, StateFault};
 
 pub(crate) const MAGIC: [u8; 8] = *b"EGYROST\0";
-pub(crate) const VERSION: u32 = 4;
+pub(crate) const VERSION: u32 = 5;
 const HEADER: usize = 8 + 4 + 8;
 
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {

@@ -48,8 +48,9 @@
 
 use crate::analysis::OperatingPoint;
 use crate::calibrate::Calibration;
+use crate::contract::Numeric;
 use crate::device::{DeviceModel, Setting};
-use crate::error::{Expected, GyroError, Range};
+use crate::error::{Expected, GyroError, Rule};
 use crate::response::demodulate;
 use faer::c64;
 use std::f64::consts::TAU;
@@ -101,12 +102,6 @@ impl std::str::FromStr for ModeMatching {
     }
 }
 
-/// Accepted `servo_pilot_hz` (Hz): inside the output filter's band, above the servo.
-pub const PILOT_HZ_RANGE: Range = Range::open(0.0, 500.0);
-
-/// Accepted `servo_pilot_amplitude` (relative to `k_ref`).
-pub const PILOT_AMPLITUDE_RANGE: Range = Range::open(0.0, 1e-4);
-
 /// The servo's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ServoConfig {
@@ -121,36 +116,42 @@ pub struct ServoConfig {
 }
 
 impl Default for ServoConfig {
-    /// Off; when on, a 20 Hz pilot of `1e-7` (65 deg/s in the quadrature channel) and a
-    /// 2 Hz loop (stated levels: a slow pilot keeps `H` near 1, the loop follows a
-    /// 2 K/s temperature ramp to ~0.03 ppm).
+    /// The start values of the contract table: off; when on, a 20 Hz pilot of `1e-7`
+    /// (65 deg/s in the quadrature channel) and a 2 Hz loop (stated levels: a slow pilot
+    /// keeps `H` near 1, the loop follows a 0.4 K/s temperature ramp to < 0.1 ppm).
     fn default() -> Self {
         ServoConfig {
-            mode: ModeMatching::Off,
-            pilot_hz: 20.0,
-            pilot_amplitude: 1e-7,
-            bandwidth_hz: 2.0,
+            mode: ModeMatching::from_index(Numeric::ModeMatching.start() as u8).unwrap_or_default(),
+            pilot_hz: Numeric::ServoPilotHz.start(),
+            pilot_amplitude: Numeric::ServoPilotAmplitude.start(),
+            bandwidth_hz: Numeric::ServoBandwidthHz.start(),
         }
     }
 }
 
 impl ServoConfig {
-    /// Check the values.
+    /// Check the values against the contract table, then (with the servo on) the bandwidth
+    /// against the pilot.
     pub fn validate(&self) -> Result<(), GyroError> {
-        GyroError::check_finite("servo_pilot_hz", self.pilot_hz)?;
-        GyroError::check_range("servo_pilot_hz", self.pilot_hz, PILOT_HZ_RANGE)?;
-        GyroError::check_finite("servo_pilot_amplitude", self.pilot_amplitude)?;
-        GyroError::check_range(
-            "servo_pilot_amplitude",
-            self.pilot_amplitude,
-            PILOT_AMPLITUDE_RANGE,
-        )?;
-        GyroError::check_positive("servo_bandwidth_hz", self.bandwidth_hz)?;
-        GyroError::check_range(
-            "servo_bandwidth_hz",
-            self.bandwidth_hz,
-            Range::open(0.0, 0.25 * self.pilot_hz),
-        )
+        for (f, v) in [
+            (Numeric::ServoPilotHz, self.pilot_hz),
+            (Numeric::ServoPilotAmplitude, self.pilot_amplitude),
+            (Numeric::ServoBandwidthHz, self.bandwidth_hz),
+        ] {
+            f.entry().check(v)?;
+        }
+        // The lock-in averages over the pilot's periods: the loop must be slower (a rule,
+        // when the servo runs).
+        if self.active() && self.bandwidth_hz >= 0.25 * self.pilot_hz {
+            return Err(GyroError::Inconsistent {
+                name: "servo_bandwidth_hz",
+                value: self.bandwidth_hz,
+                other: "servo_pilot_hz",
+                other_value: self.pilot_hz,
+                rule: Rule::ServoBelowPilot,
+            });
+        }
+        Ok(())
     }
 
     /// Whether the servo runs.
@@ -269,6 +270,7 @@ mod tests {
         }
         let bad = ServoConfig {
             bandwidth_hz: 10.0,
+            mode: ModeMatching::Servo,
             ..ServoConfig::default()
         };
         assert!(bad

@@ -6,6 +6,7 @@ pub mod canvas;
 pub mod crosscheck;
 pub mod demo;
 pub mod plots;
+pub mod population;
 pub mod report;
 pub mod run;
 pub mod simulate;

@@ -9,7 +9,7 @@ use super::model::{
     ENVELOPE_DIM,
 };
 use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_interface, interface_setting, quantize};
+use crate::calibrate::calibrate_for;
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, Loop, PllGains};
@@ -151,13 +151,13 @@ impl Gyro {
         }
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
-        let cal = calibrate_interface(&model, el.alpha_resolution, el.tuning_gain_resolution)?;
+        let cal = calibrate_for(&model, &el.resolution())?;
         let requested = Setting {
             alpha_in: inputs.alpha_in,
             alpha_out: inputs.alpha_out,
             tuning_gain: inputs.tuning_gain,
         };
-        let setting = interface_setting(cal.setting, &el, requested);
+        let setting = el.applied_setting(cal.setting, requested);
         let op = OperatingPoint::new(&model, setting, &cal)?;
         let cond = Conditions {
             drive_voltage: inputs.drive_voltage,
@@ -165,6 +165,7 @@ impl Gyro {
             sense_phase_deg: el.sense_phase_deg,
             alpha_resolution: el.alpha_resolution,
             tuning_gain_resolution: el.tuning_gain_resolution,
+            tuning_gain_limit: el.tuning_gain_limit,
         };
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
@@ -360,7 +361,7 @@ impl Gyro {
         Ok(())
     }
 
-    /// Set one input (validated against [`INPUT_RANGES`](super::io::INPUT_RANGES); on error
+    /// Set one input (validated against its range in the contract table; on error
     /// nothing changes) and clear its derivative only, as setting an input does in FMI.
     pub fn set_input(&mut self, which: Input, value: f64) -> Result<(), GyroError> {
         which.check(value)?;
@@ -395,25 +396,20 @@ impl Gyro {
 
     fn setting_for(&self, u: &Inputs) -> Setting {
         let el = &self.config.electronics;
-        let base = if el.auto_align {
-            self.cal.setting
-        } else {
-            let r = el.alpha_resolution;
-            Setting {
-                alpha_in: quantize(u.alpha_in, r),
-                alpha_out: quantize(u.alpha_out, r),
-                tuning_gain: u.tuning_gain,
-            }
+        let requested = Setting {
+            alpha_in: u.alpha_in,
+            alpha_out: u.alpha_out,
+            tuning_gain: u.tuning_gain,
         };
-        if self.cal.servo.is_none() && el.auto_align {
+        let base = el.applied_setting(self.cal.setting, requested);
+        if self.cal.servo.is_none() {
             return base;
         }
         // The servo's correction on top, the sum on the interface's grid.
         Setting {
-            tuning_gain: quantize(
-                base.tuning_gain + self.servo.gain,
-                el.tuning_gain_resolution,
-            ),
+            tuning_gain: el
+                .resolution()
+                .tuning_gain(base.tuning_gain + self.servo.gain),
             ..base
         }
     }

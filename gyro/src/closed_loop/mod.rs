@@ -57,7 +57,9 @@
 //! # Initialization
 //! At construction the device is calibrated at the initial inputs: with `auto_align` the
 //! closed-form `α_in`, `α_out`, tuning gain are applied (then the corresponding inputs are
-//! ignored; [`Gyro::applied`] tells what is in use); `α` is quantized to `alpha_resolution`.
+//! ignored; [`Gyro::applied`] tells what is in use); `α` is quantized to `alpha_resolution`,
+//! the tuning gain to `tuning_gain_resolution` and clipped to `tuning_gain_limit`
+//! ([`calibrate_for`](crate::calibrate::calibrate_for), as the population studies calibrate).
 //! The scale factor is computed at that operating point ([`OperatingPoint`](crate::analysis::OperatingPoint)) and the drive
 //! resonance found. With `start_locked` the state starts at the steady operating point: the
 //! mechanical phasor of the frequency response, the filters at their DC values, the PI
@@ -82,5 +84,5 @@ mod model;
 mod serialize;
 
 pub use gyro::{Calibrated, Gyro};
-pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs, INPUT_RANGES};
+pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs};
 pub use model::{CARRIER_DIM, ENVELOPE_DIM};
