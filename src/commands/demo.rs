@@ -804,10 +804,20 @@ mod tests {
     /// 9 deg/s peak rate: the gyro follows the car.
     #[test]
     fn the_lane_change_estimate_follows_the_truth() {
-        // Noise-free, the error is the delay's alone and can be checked exactly.
+        // Noise-free and without the zero-rate output of the feedthrough and the coefficient
+        // grid (a bias of ~1 deg/s on the default device), the error is the delay's alone
+        // and can be checked exactly.
         let mut setup = LaneChange::in_dir(&fmu_dir());
         setup.step = 5e-4;
-        setup.settings = vec![("EigenGyro.noise".into(), "false".into())];
+        setup.settings = [
+            ("EigenGyro.noise", "false"),
+            ("EigenGyro.feedthrough_sense", "0"),
+            ("EigenGyro.feedthrough_pickoff", "0"),
+            ("EigenGyro.alpha_resolution", "0"),
+        ]
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
         let mut calls = 0usize;
         let o = co_simulate(&setup, &mut |_| calls += 1).unwrap();
         let t = &o.trace;
