@@ -34,7 +34,7 @@
 use crate::analysis::{Conditions, OperatingPoint};
 use crate::calibrate::calibrate_for;
 use crate::closed_loop::{GyroConfig, Inputs};
-use crate::device::{Gyroscope, Setting};
+use crate::device::Gyroscope;
 use crate::error::GyroError;
 use crate::params::K_BOLTZMANN;
 
@@ -106,23 +106,11 @@ pub fn noise_budget(
     let gyro = Gyroscope::new(config.device)?;
     let el = &config.electronics;
     let t = inputs.temperature;
-    let cond = Conditions {
-        drive_voltage: inputs.drive_voltage,
-        temperature: t,
-        sense_phase_deg: el.sense_phase_deg,
-        alpha_resolution: el.alpha_resolution,
-        tuning_gain_resolution: el.tuning_gain_resolution,
-        tuning_gain_limit: el.tuning_gain_limit,
-    };
+    let cond = inputs.conditions(el);
     let at = |temp: f64| -> Result<(OperatingPoint, f64), GyroError> {
         let model = gyro.model(temp)?;
         let cal = calibrate_for(&model, &el.resolution())?;
-        let requested = Setting {
-            alpha_in: inputs.alpha_in,
-            alpha_out: inputs.alpha_out,
-            tuning_gain: inputs.tuning_gain,
-        };
-        let setting = el.applied_setting(cal.setting, requested);
+        let setting = el.applied_setting(cal.setting, inputs.requested_setting());
         let c = Conditions {
             temperature: temp,
             ..cond

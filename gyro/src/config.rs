@@ -117,14 +117,7 @@ impl Config {
 
     /// Analysis conditions from the inputs and electronics.
     pub fn conditions(&self) -> Conditions {
-        Conditions {
-            drive_voltage: self.inputs.drive_voltage,
-            temperature: self.inputs.temperature,
-            sense_phase_deg: self.gyro.electronics.sense_phase_deg,
-            alpha_resolution: self.gyro.electronics.alpha_resolution,
-            tuning_gain_resolution: self.gyro.electronics.tuning_gain_resolution,
-            tuning_gain_limit: self.gyro.electronics.tuning_gain_limit,
-        }
+        self.inputs.conditions(&self.gyro.electronics)
     }
 
     /// Validate everything that can be checked without building the model: every value

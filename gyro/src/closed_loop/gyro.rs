@@ -8,7 +8,7 @@ use super::model::{
     CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C, CARRIER_DIM,
     ENVELOPE_DIM,
 };
-use crate::analysis::{Conditions, OperatingPoint};
+use crate::analysis::OperatingPoint;
 use crate::calibrate::calibrate_for;
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
@@ -152,21 +152,9 @@ impl Gyro {
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
         let cal = calibrate_for(&model, &el.resolution())?;
-        let requested = Setting {
-            alpha_in: inputs.alpha_in,
-            alpha_out: inputs.alpha_out,
-            tuning_gain: inputs.tuning_gain,
-        };
-        let setting = el.applied_setting(cal.setting, requested);
+        let setting = el.applied_setting(cal.setting, inputs.requested_setting());
         let op = OperatingPoint::new(&model, setting, &cal)?;
-        let cond = Conditions {
-            drive_voltage: inputs.drive_voltage,
-            temperature: inputs.temperature,
-            sense_phase_deg: el.sense_phase_deg,
-            alpha_resolution: el.alpha_resolution,
-            tuning_gain_resolution: el.tuning_gain_resolution,
-            tuning_gain_limit: el.tuning_gain_limit,
-        };
+        let cond = inputs.conditions(&el);
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
             return Err(GyroError::NoScaleFactor {
@@ -396,12 +384,7 @@ impl Gyro {
 
     fn setting_for(&self, u: &Inputs) -> Setting {
         let el = &self.config.electronics;
-        let requested = Setting {
-            alpha_in: u.alpha_in,
-            alpha_out: u.alpha_out,
-            tuning_gain: u.tuning_gain,
-        };
-        let base = el.applied_setting(self.cal.setting, requested);
+        let base = el.applied_setting(self.cal.setting, u.requested_setting());
         if self.cal.servo.is_none() {
             return base;
         }

@@ -3,8 +3,10 @@
 //! contract table) and the outputs ([`Outputs`]), with their typed accessors by the
 //! contract's keys ([`Input`], [`Output`], [`Numeric`]).
 
+use crate::analysis::Conditions;
 pub use crate::contract::Input;
 use crate::contract::{range_of, Numeric, Output, Slot, FIDELITY};
+use crate::device::Setting;
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError, Range};
 use crate::noise_model::NoiseConfig;
@@ -176,6 +178,27 @@ impl Default for Inputs {
 }
 
 impl Inputs {
+    /// The coefficients and tuning gain these inputs ask for (before the interface's grids).
+    pub fn requested_setting(&self) -> Setting {
+        Setting {
+            alpha_in: self.alpha_in,
+            alpha_out: self.alpha_out,
+            tuning_gain: self.tuning_gain,
+        }
+    }
+
+    /// The analysis conditions of these inputs with the electronics `el`.
+    pub fn conditions(&self, el: &Electronics) -> Conditions {
+        Conditions {
+            drive_voltage: self.drive_voltage,
+            temperature: self.temperature,
+            sense_phase_deg: el.sense_phase_deg,
+            alpha_resolution: el.alpha_resolution,
+            tuning_gain_resolution: el.tuning_gain_resolution,
+            tuning_gain_limit: el.tuning_gain_limit,
+        }
+    }
+
     /// Every field 0: no input derivatives (what a set input leaves for its derivative).
     pub const ZERO: Inputs = Inputs {
         rate: 0.0,
