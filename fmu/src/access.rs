@@ -5,12 +5,16 @@
 //! the state allows its variability ([`StateMask::settable`](crate::state::StateMask::settable)). Reals must be finite and
 //! within `[min, max]`; enumerations must be item values. A call either applies all its
 //! values or none: everything the table can check is checked first, and a setter that
-//! still fails has the values before the call restored.
+//! still fails has the values before the call restored. A refused value is `fmi2Discard`
+//! and leaves the instance in its state, so a master can go on with the old value
+//! ([`FmiError::status`]); an unknown value reference or a variable that cannot be set in
+//! the state is `fmi2Error`.
 
 use model_description::types::Causality;
 
 use crate::error::{
-    length_mismatch, model_error, non_finite, not_settable, real_out_of_range, unknown_vr, FmiError,
+    length_mismatch, model_error, non_finite, non_finite_value, not_settable, real_out_of_range,
+    unknown_vr, FmiError,
 };
 use crate::instance::Instance;
 use crate::model::FmuModel;
@@ -53,13 +57,30 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2GetReal`.
+    /// `fmi2GetReal`. A non-finite value is never returned with OK: it is
+    /// [`FmiError::NonFiniteValue`] naming the variable.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.get_values(Function::GetReal, Access::Real, vrs, out, |k, m| match k {
+        let f = Function::GetReal;
+        self.get_values(f, Access::Real, vrs, out, |k, m| match k {
             Kind::Real(r) => Some((r.get)(m)),
             _ => None,
-        })
+        })?;
+        match out.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(self.non_finite_at(f, vrs[k], out[k])),
+        }
+    }
+
+    /// The error of the non-finite value `x` of the Real `vr` (out of line).
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn non_finite_at(&self, f: Function, vr: u32, x: f64) -> FmiError {
+        let name = self
+            .table
+            .lookup(Access::Real, vr)
+            .map_or("?", |i| self.table.variables()[i].name);
+        non_finite_value(f, name, x, self.clock.time)
     }
 
     /// `fmi2GetInteger` (Integer and Enumeration variables).
@@ -275,19 +296,18 @@ impl<M: FmuModel> Instance<M> {
             }
             Kind::Enumeration(e) => {
                 if !e.declared_type.contains(x) {
-                    return Err(FmiError::InvalidArgument {
+                    return Err(FmiError::NotAnItem {
                         function: f.name(),
-                        message: format!(
-                            "`{}` = {x} is not an item of {} (items: {})",
-                            v.name,
-                            e.declared_type.name,
-                            e.declared_type
-                                .items
-                                .iter()
-                                .map(|it| format!("{} = {}", it.name, it.value))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
+                        name: v.name,
+                        value: x,
+                        declared_type: e.declared_type.name,
+                        items: e
+                            .declared_type
+                            .items
+                            .iter()
+                            .map(|it| format!("{} = {}", it.name, it.value))
+                            .collect::<Vec<_>>()
+                            .join(", "),
                     });
                 }
                 Ok(e.set.map(|set| (set, e.get)))

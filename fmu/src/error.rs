@@ -54,6 +54,19 @@ pub enum FmiError {
         /// Value.
         value: f64,
     },
+    /// A Real variable that evaluates to a non-finite value: never returned with OK, and
+    /// the call that would produce it (initialization, a step) is refused.
+    #[error("{function}: `{name}` evaluates to {value} at t = {time}: the parameters, inputs or start time are outside the model's domain")]
+    NonFiniteValue {
+        /// Function.
+        function: &'static str,
+        /// Variable.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The instance time.
+        time: f64,
+    },
     /// A value outside the variable's declared range.
     #[error("{function}: `{name}` = {value} is outside [{min}, {max}]")]
     OutOfRange {
@@ -67,6 +80,20 @@ pub enum FmiError {
         min: String,
         /// Upper bound (formatted).
         max: String,
+    },
+    /// An Integer that is not an item of the variable's enumeration type.
+    #[error("{function}: `{name}` = {value} is not an item of {declared_type} (items: {items})")]
+    NotAnItem {
+        /// Function.
+        function: &'static str,
+        /// Variable.
+        name: &'static str,
+        /// The value sent.
+        value: i32,
+        /// The enumeration type.
+        declared_type: &'static str,
+        /// Its items, `name = value`, comma-separated.
+        items: String,
     },
     /// An invalid argument.
     #[error("{function}: {message}")]
@@ -119,13 +146,41 @@ pub enum FmiError {
 
 impl FmiError {
     /// The status the error is reported with.
+    ///
+    /// A value an `fmi2Set*` call refuses (not finite, outside its range, not an item,
+    /// rejected by the model's setter) is `fmi2Discard` (FMI 2.0 §2.1.3 allows it for the
+    /// setters of Co-Simulation): nothing of the call was applied and the instance stays in
+    /// its state, so the master may go on with the old value or send another. A discarded
+    /// step and a status the FMU cannot give are `fmi2Discard` as well; everything else
+    /// (a call in the wrong state, an unknown value reference, a bad pointer, ...) is
+    /// `fmi2Error`.
     pub fn status(&self) -> Status {
         match self {
-            FmiError::Model { error, .. } => error.status(),
-            FmiError::StatusUnavailable { .. } => Status::Discard,
+            FmiError::Model { function, error } => match error {
+                ModelError::InvalidValue { .. } if refuses_values(function) => Status::Discard,
+                ModelError::InvalidValue { .. } => Status::Error,
+                _ => error.status(),
+            },
+            FmiError::NonFinite { function, .. } if refuses_values(function) => Status::Discard,
+            FmiError::OutOfRange { .. }
+            | FmiError::NotAnItem { .. }
+            | FmiError::StatusUnavailable { .. } => Status::Discard,
             _ => Status::Error,
         }
     }
+}
+
+/// Whether the function named `function` is an `fmi2Set*` of variable values (the calls
+/// whose refused values are `fmi2Discard`, see [`FmiError::status`]).
+fn refuses_values(function: &str) -> bool {
+    [
+        Function::SetReal,
+        Function::SetInteger,
+        Function::SetBoolean,
+        Function::SetString,
+    ]
+    .iter()
+    .any(|f| f.name() == function)
 }
 
 /// Why `fmi2DeSerializeFMUstate` refused a buffer (the checks of
@@ -182,6 +237,17 @@ pub enum SerializedStateError {
     /// Bytes left after the model read its state.
     #[error("{0} trailing bytes after the model state")]
     TrailingBytes(usize),
+    /// A field holds a value that the calls producing it never would (a crafted or
+    /// corrupt buffer whose checksum matches).
+    #[error("saved `{field}` = {value} {rule}")]
+    Field {
+        /// The field: a variable name, or a part of the FMI clock (`time`, ...).
+        field: &'static str,
+        /// Its value (formatted).
+        value: String,
+        /// What it must satisfy.
+        rule: String,
+    },
     /// A read past the end, or the model rejected its saved state.
     #[error("{0}")]
     Corrupt(ModelError),
@@ -281,6 +347,17 @@ pub(crate) fn real_out_of_range(
         value: x.to_string(),
         min: min.map_or("-inf".into(), |m| m.to_string()),
         max: max.map_or("inf".into(), |m| m.to_string()),
+    }
+}
+
+#[cold]
+#[inline(never)]
+pub(crate) fn non_finite_value(f: Function, name: &'static str, value: f64, time: f64) -> FmiError {
+    FmiError::NonFiniteValue {
+        function: f.name(),
+        name,
+        value,
+        time,
     }
 }
 

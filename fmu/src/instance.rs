@@ -6,10 +6,18 @@
 //!
 //! # Stepping
 //! `fmi2DoStep(t, h)` requires `|t − t_last| ≤ 1000 ε max(1, |t_last|)` (tolerant of
-//! floating sums of step sizes), `h > 0` and finite, and `t + h` not beyond a defined
-//! stop time; the instance time becomes `t + h`.
+//! floating sums of step sizes), `h > 0` and finite, an end time `t + h` that is finite
+//! and later than `t` (a step too small to move the time in floating point, or one that
+//! overflows, is refused), and `t + h` not beyond a defined stop time; the instance time
+//! becomes `t + h`. How long a step may run is the model's to bound (each model of this
+//! project has an Integer parameter `max_internal_steps`; running out of it is
+//! `fmi2Discard`).
 
-use crate::error::{model_error, not_allowed, FmiError, InstantiateError, ResourceLocationError};
+use model_description::types::Causality;
+
+use crate::error::{
+    model_error, non_finite_value, not_allowed, FmiError, InstantiateError, ResourceLocationError,
+};
 use crate::model::{FmuModel, ModelLog};
 use crate::state::{FmiState, Function, StateMask, StatusKind};
 use crate::status::{LogMessage, ModelError, Status};
@@ -57,6 +65,8 @@ pub struct Instance<M: FmuModel> {
     pub(crate) table: VariableTable<M>,
     /// Per variable (table order): the states in which it may be set.
     pub(crate) settable: Vec<StateMask>,
+    /// The table indices of the Real outputs, checked finite after every step.
+    real_outputs: Vec<usize>,
     name: String,
     pub(crate) model: M,
     pub(crate) clock: Clock,
@@ -102,10 +112,18 @@ impl<M: FmuModel> Instance<M> {
             .iter()
             .map(|v| StateMask::settable(v.causality, v.variability))
             .collect();
+        let real_outputs = table
+            .variables()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output && matches!(v.kind, Kind::Real(_)))
+            .map(|(i, _)| i)
+            .collect();
         let mut inst = Instance {
             model: M::new(),
             table,
             settable,
+            real_outputs,
             name: name.to_owned(),
             clock: Clock::new(),
             initial_logging: logging.clone(),
@@ -117,11 +135,9 @@ impl<M: FmuModel> Instance<M> {
         if let Some(loc) = resource_location {
             match resource_path(loc) {
                 Ok(p) => inst.resource_dir = Some(p),
-                Err(why) => inst.messages.push(LogMessage {
-                    status: Status::Warning,
-                    category: "logStatusWarning",
-                    text: format!("fmi2Instantiate: resource location `{loc}` ignored: {why}"),
-                }),
+                Err(why) => inst.warn(format!(
+                    "fmi2Instantiate: resource location `{loc}` ignored: {why}"
+                )),
             }
         }
         inst.log_call(|| format!("fmi2Instantiate(instanceName = \"{name}\", GUID = {guid})"));
@@ -219,7 +235,8 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// Record a failure: queue its message, move to `Error` (or `StepFailed` for a
-    /// discarded step), and return its status.
+    /// discarded step; a value a setter refused leaves the state as it was), and return
+    /// its status.
     #[cold]
     #[inline(never)]
     pub fn fail(&mut self, e: FmiError) -> Status {
@@ -238,9 +255,15 @@ impl<M: FmuModel> Instance<M> {
         if self.clock.state != FmiState::Fatal {
             match (status, &e) {
                 (Status::Error, _) => self.clock.state = FmiState::Error,
-                (Status::Discard, FmiError::Model { .. }) => {
-                    self.clock.state = FmiState::StepFailed
-                }
+                (
+                    Status::Discard,
+                    FmiError::Model {
+                        error: ModelError::StepFailed { .. },
+                        ..
+                    },
+                ) => self.clock.state = FmiState::StepFailed,
+                // A refused value (`fmi2Discard` from a setter), an unavailable status:
+                // nothing changed, the instance stays where it was.
                 _ => {}
             }
         }
@@ -332,14 +355,6 @@ impl<M: FmuModel> Instance<M> {
         let f = Function::SetupExperiment;
         self.guard(f)?;
         self.log_call(|| format!("fmi2SetupExperiment(tolerance = {tolerance:?}, startTime = {start_time}, stopTime = {stop_time:?})"));
-        if let Some(tol) = tolerance {
-            if !(tol.is_finite() && tol > 0.0) {
-                return Err(FmiError::InvalidArgument {
-                    function: f.name(),
-                    message: format!("tolerance {tol} must be finite and > 0"),
-                });
-            }
-        }
         if !start_time.is_finite() {
             return Err(FmiError::NonFinite {
                 function: f.name(),
@@ -357,6 +372,7 @@ impl<M: FmuModel> Instance<M> {
                 });
             }
         }
+        let tolerance = tolerance.and_then(|tol| self.supported_tolerance(tol));
         self.model
             .setup_experiment(tolerance, start_time, stop_time)
             .map_err(|error| FmiError::Model {
@@ -368,6 +384,40 @@ impl<M: FmuModel> Instance<M> {
         self.clock.last_successful_time = start_time;
         self.clock.stop_time = stop_time;
         Ok(())
+    }
+
+    /// The tolerance of `fmi2SetupExperiment` the model gets: `tol` clamped into
+    /// [`FmuModel::tolerance_range`], or none for NaN (the model's own `rtol` stays); a
+    /// changed or ignored tolerance is a warning (the call returns `fmi2Warning`).
+    fn supported_tolerance(&mut self, tol: f64) -> Option<f64> {
+        let (lo, hi) = M::tolerance_range();
+        let used = (!tol.is_nan()).then(|| tol.clamp(lo, hi));
+        match used {
+            Some(u) if u == tol => {}
+            Some(u) => self.warn(format!(
+                "fmi2SetupExperiment: tolerance {tol:e} is outside the supported range [{lo:e}, {hi:e}]; {u:e} is used"
+            )),
+            None => self.warn(format!(
+                "fmi2SetupExperiment: tolerance {tol} is not a number; ignored (the model's own tolerance is used)"
+            )),
+        }
+        used
+    }
+
+    /// Queue a warning (always forwarded; the call that queued it returns `fmi2Warning`
+    /// if it succeeds).
+    #[cold]
+    fn warn(&mut self, text: String) {
+        self.messages.push(LogMessage {
+            status: Status::Warning,
+            category: "logStatusWarning",
+            text,
+        });
+    }
+
+    /// Whether a warning is queued (see [`warn`](Self::warn)).
+    pub fn has_warning(&self) -> bool {
+        self.messages.iter().any(|m| m.status == Status::Warning)
     }
 
     /// `fmi2EnterInitializationMode`.
@@ -395,6 +445,17 @@ impl<M: FmuModel> Instance<M> {
                 function: f.name(),
                 error,
             })?;
+        // Derived quantities: every Real the model now shows (outputs, calculated
+        // parameters, ...) must be finite, or the parameters are outside its domain.
+        let vars = self.table.variables();
+        for v in vars {
+            if let Kind::Real(r) = &v.kind {
+                let x = (r.get)(&self.model);
+                if !x.is_finite() {
+                    return Err(non_finite_value(f, v.name, x, self.clock.time));
+                }
+            }
+        }
         self.clock.state = FmiState::StepComplete;
         self.clock.last_successful_time = self.clock.time;
         Ok(())
@@ -475,6 +536,8 @@ impl<M: FmuModel> Instance<M> {
         let accepted = t.is_finite()
             && h.is_finite()
             && h > 0.0
+            && end.is_finite()
+            && end > t
             && (t - now).abs() <= STEP_SLACK * now.abs().max(1.0)
             && self
                 .clock
@@ -486,11 +549,38 @@ impl<M: FmuModel> Instance<M> {
         match self.model_log_call(|m, log| m.do_step(t, h, log)) {
             Ok(()) => {
                 self.clock.time = end;
+                self.outputs_finite(f)?;
                 self.clock.last_successful_time = end;
                 Ok(())
             }
             Err(error) => Err(self.step_failed(error)),
         }
+    }
+
+    /// Every Real output finite after a step (else the step is refused with the first
+    /// that is not, named): the model's own quick check if it has one
+    /// ([`FmuModel::outputs_finite`]), else each output read through the table.
+    #[inline]
+    fn outputs_finite(&self, f: Function) -> Result<(), FmiError> {
+        if self.model.outputs_finite() == Some(true) {
+            return Ok(());
+        }
+        self.first_non_finite_output(f)
+    }
+
+    /// Each Real output read through the table; the error of the first that is not finite.
+    #[inline(never)]
+    fn first_non_finite_output(&self, f: Function) -> Result<(), FmiError> {
+        let vars = self.table.variables();
+        for &i in &self.real_outputs {
+            if let Kind::Real(r) = &vars[i].kind {
+                let x = (r.get)(&self.model);
+                if !x.is_finite() {
+                    return Err(non_finite_value(f, vars[i].name, x, self.clock.time));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The arguments of `fmi2DoStep(t, h)` one by one (see the module docs), with the
@@ -512,6 +602,21 @@ impl<M: FmuModel> Instance<M> {
                 message: format!("communicationStepSize {h} must be finite and > 0"),
             });
         }
+        let end = t + h;
+        if !end.is_finite() {
+            return Err(FmiError::InvalidArgument {
+                function: f.name(),
+                message: format!("the step's end time {t} + {h} = {end} is not representable"),
+            });
+        }
+        if end <= t {
+            return Err(FmiError::InvalidArgument {
+                function: f.name(),
+                message: format!(
+                    "communicationStepSize {h:e} does not advance the time {t} (t + h == t in double precision)"
+                ),
+            });
+        }
         let now = self.clock.time;
         let diff = t - now;
         if diff.abs() > STEP_SLACK * now.abs().max(1.0) {
@@ -521,7 +626,6 @@ impl<M: FmuModel> Instance<M> {
                 diff,
             });
         }
-        let end = t + h;
         if let Some(stop) = self.clock.stop_time {
             if end > stop + STEP_SLACK * stop.abs().max(1.0) {
                 return Err(FmiError::InvalidArgument {

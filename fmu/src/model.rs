@@ -182,8 +182,15 @@ pub trait FmuModel: Sized + Send + Clone + 'static {
     /// A model with default values; the layer applies the table's start values next.
     fn new() -> Self;
 
-    /// `fmi2SetupExperiment`: tolerance (when the importer defines one), start and
-    /// optional stop time.
+    /// The relative tolerances the model supports, `[min, max]`: the layer clamps the
+    /// tolerance of `fmi2SetupExperiment` into it (with a warning, `fmi2Warning`) before
+    /// [`setup_experiment`](Self::setup_experiment) sees it.
+    fn tolerance_range() -> (f64, f64) {
+        (f64::MIN_POSITIVE, f64::MAX)
+    }
+
+    /// `fmi2SetupExperiment`: tolerance (when the importer defines one; within
+    /// [`tolerance_range`](Self::tolerance_range)), start and optional stop time.
     fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -222,11 +229,28 @@ pub trait FmuModel: Sized + Send + Clone + 'static {
         *self = Self::new();
     }
 
+    /// Whether every Real output is finite now, when the model can tell faster than the
+    /// layer reading each output through the table (the layer checks after every step;
+    /// on `None`, the default, or `Some(false)` it reads them one by one and names the
+    /// first that is not finite).
+    fn outputs_finite(&self) -> Option<bool> {
+        None
+    }
+
+    /// Whether `exit_initialization` has succeeded (and `reset` not been called since):
+    /// a deserialized state must agree with the FMI state saved with it. `None` (the
+    /// default) when the model does not tell.
+    fn initialized(&self) -> Option<bool> {
+        None
+    }
+
     /// Write the complete state.
     fn save_state(&self, w: &mut StateWriter);
 
     /// Read a state written by [`save_state`](Self::save_state) (same
-    /// [`STATE_VERSION`](Self::STATE_VERSION)) into `self`.
+    /// [`STATE_VERSION`](Self::STATE_VERSION)) into `self`, refusing any value the model
+    /// would never hold (the layer checks the parameters and inputs through the table and
+    /// its setters afterwards; this checks the rest, such as the integration state).
     fn load_state(&mut self, r: &mut StateReader<'_>) -> Result<(), ModelError>;
 }
 

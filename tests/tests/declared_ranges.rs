@@ -5,7 +5,8 @@
 //! For every settable variable with a declared range (`min`/`max` of a Real or Integer,
 //! the items of an Enumeration) and each of its bounds, a fresh instance is given the
 //! bound (accepted, and read back) and the nearest value outside it (refused with
-//! `fmi2Error` and a message naming the variable and its range): parameters before
+//! `fmi2Discard` and a message naming the variable and its range):
+//! parameters before
 //! initialization, inputs before and after it. The values come from the parsed
 //! description, which the first test checks against the contract table.
 //!
@@ -14,7 +15,7 @@
 #![allow(clippy::unwrap_used)] // tests fail loudly by design
 
 use eigengyro_tests::{open, quiet, Raw};
-use fmi_host::ffi::{Fmi2Status, FMI2_ERROR, FMI2_OK};
+use fmi_host::ffi::{Fmi2Status, FMI2_DISCARD, FMI2_OK};
 use fmi_host::{Fmu, Instance};
 use gyro::contract::{Causality, Kind, CONTRACT};
 use model_description::model::{SimpleTypeKind, VariableKind};
@@ -77,8 +78,20 @@ const RELEASED_INTEGER: [&str; 2] = ["fidelity", "seed"];
 fn eigengyro_declares_the_contract_table() {
     let fmu = open("EigenGyro");
     let md = fmu.description();
-    assert_eq!(md.model_variables.len(), CONTRACT.len());
-    for (e, v) in CONTRACT.iter().zip(&md.model_variables) {
+    // The contract's first entries (up to tuning_gain_limit), the FMI layer's own (the work
+    // budget of a step), then the contract's entries appended after it: no value
+    // reference moves.
+    let budget = CONTRACT
+        .iter()
+        .position(|e| e.name == "tuning_gain_limit")
+        .unwrap()
+        + 1;
+    assert_eq!(md.model_variables[budget].name, "max_internal_steps");
+    assert_eq!(md.model_variables.len(), CONTRACT.len() + 1);
+    let contract_vars = md.model_variables[..budget]
+        .iter()
+        .chain(&md.model_variables[budget + 1..]);
+    for (e, v) in CONTRACT.iter().zip(contract_vars) {
         assert_eq!(v.name, e.name, "the description's order is the table's");
         let causality = match e.causality {
             Causality::Input => FmiCausality::Input,
@@ -298,7 +311,7 @@ fn bounds_are_enforced(identifier: &str) -> usize {
             let i = fresh();
             assert_eq!(
                 set(&i, b.vr, outside),
-                FMI2_ERROR,
+                FMI2_DISCARD,
                 "{identifier} {} = {outside:?} {stage} initialization",
                 b.name
             );

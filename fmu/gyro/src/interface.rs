@@ -12,6 +12,7 @@ use fmu::{
     DefaultExperiment, EnumType, FmuModel, LogCategoryDef, ModelError, ModelInfo, ModelLog,
     StateReader, StateWriter, UnitDef, Variable,
 };
+use gyro::closed_loop::RTOL_RANGE;
 use gyro::contract::CONTRACT;
 use gyro::{Config, Gyro, Inputs};
 
@@ -114,8 +115,13 @@ generator state is part of the FMU state. Sample <code>rate_estimate</code> at 0
 for Allan deviations: coarser point samples alias the 1 kHz filter band.</p>";
 
 impl FmuModel for EigenGyro {
-    /// 5: the staged inputs and parameters are saved in the contract table's order.
-    const STATE_VERSION: u32 = 6;
+    /// 5: the staged inputs and parameters are saved in the contract table's order; 7: the
+    /// second wave's parameters among them.
+    const STATE_VERSION: u32 = 7;
+
+    fn tolerance_range() -> (f64, f64) {
+        (RTOL_RANGE.min, RTOL_RANGE.max)
+    }
 
     fn info() -> &'static ModelInfo {
         &INFO
@@ -178,13 +184,22 @@ impl FmuModel for EigenGyro {
         let Some(g) = self.gyro.as_mut() else {
             return Err(ModelError::Other("do_step before initialization".into()));
         };
-        match g.advance(h) {
+        match g.advance_within(h, self.max_internal_steps as u64) {
             Ok(()) => {
                 self.refresh();
                 Ok(())
             }
             Err(e) => Err(step_failed(t, h, e)),
         }
+    }
+
+    fn initialized(&self) -> Option<bool> {
+        Some(self.gyro.is_some())
+    }
+
+    #[inline]
+    fn outputs_finite(&self) -> Option<bool> {
+        Some(EigenGyro::outputs_finite(self))
     }
 
     fn save_state(&self, w: &mut StateWriter) {
@@ -202,6 +217,7 @@ impl FmuModel for EigenGyro {
             d.temperature,
             d.drive_voltage,
         ]);
+        w.i32(self.max_internal_steps);
         match &self.gyro {
             None => w.bool(false),
             Some(g) => {
@@ -232,6 +248,10 @@ impl FmuModel for EigenGyro {
             temperature: d[4],
             drive_voltage: d[5],
         };
+        d_inputs
+            .validate_derivatives()
+            .map_err(|e| ModelError::CorruptState(e.to_string()))?;
+        let max_internal_steps = r.i32()?;
         let gyro = if r.bool()? {
             let n = r.u64()?;
             if n > r.remaining() as u64 {
@@ -244,12 +264,21 @@ impl FmuModel for EigenGyro {
             for _ in 0..n {
                 bytes.push(r.u8()?);
             }
-            Some(Gyro::deserialize(&bytes).map_err(|e| ModelError::CorruptState(e.to_string()))?)
+            let g =
+                Gyro::deserialize(&bytes).map_err(|e| ModelError::CorruptState(e.to_string()))?;
+            // The parameters are those the gyro was initialized with, which the FMU shows.
+            if *g.config() != config.gyro {
+                return Err(ModelError::CorruptState(
+                    "the gyro's parameters differ from the saved parameter values".into(),
+                ));
+            }
+            Some(g)
         } else {
             None
         };
         self.config = config;
         self.d_inputs = d_inputs;
+        self.max_internal_steps = max_internal_steps;
         self.gyro = gyro;
         self.refresh();
         Ok(())

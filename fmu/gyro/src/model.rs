@@ -23,7 +23,14 @@ pub struct EigenGyro {
     outputs: Cell<Outputs>,
     /// Whether `outputs` are those of the current state and inputs.
     outputs_fresh: Cell<bool>,
+    /// The budget of one `fmi2DoStep` (the parameter `max_internal_steps`).
+    pub(crate) max_internal_steps: i32,
 }
+
+/// Default of `max_internal_steps`: the slowest kind of internal step (a carrier-fidelity
+/// integrator step with noise) takes about 1.5 µs on a 2020s x86-64 core, so a step that
+/// runs out of it returns after about a third of a second.
+pub(crate) const DEFAULT_MAX_INTERNAL_STEPS: i32 = 200_000;
 
 impl EigenGyro {
     /// A model with the contract's start values, not initialized.
@@ -34,6 +41,7 @@ impl EigenGyro {
             gyro: None,
             outputs: Cell::new(Outputs::default()),
             outputs_fresh: Cell::new(false),
+            max_internal_steps: DEFAULT_MAX_INTERNAL_STEPS,
         }
     }
 
@@ -50,6 +58,30 @@ impl EigenGyro {
         }
         // Inlined into each getter, this copy is a load of the one field it reads.
         self.outputs.get()
+    }
+
+    /// Whether every Real output is finite: each is a field of [`Outputs`] (computed once
+    /// per step and input change, as the next get would), so one look at them tells.
+    #[inline]
+    pub(crate) fn outputs_finite(&self) -> bool {
+        let o = self.outputs();
+        [
+            o.rate_estimate,
+            o.quadrature_estimate,
+            o.i_drive,
+            o.i_sense,
+            o.i_drive_amplitude,
+            o.i_sense_inphase,
+            o.i_sense_quadrature,
+            o.drive_frequency,
+            o.frequency_split,
+            o.rate_estimate_mean,
+            o.servo_state,
+            o.servo_tuning_gain,
+            o.servo_error,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
     }
 
     /// The inputs in effect (the gyro's after initialization, the staged ones before).
@@ -139,4 +171,64 @@ impl EigenGyro {
 #[inline(never)]
 pub(crate) fn invalid(name: &'static str, v: f64, e: gyro::GyroError) -> ModelError {
     ModelError::invalid(name, v, e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::VARIABLES;
+
+    /// The quick output check sees every Real output: each reads a field of `Outputs`
+    /// (all NaN there makes each NaN), and a NaN in any field is caught.
+    #[test]
+    fn the_quick_output_check_covers_every_real_output() {
+        let m = EigenGyro::with_defaults();
+        let nan = Outputs {
+            rate_estimate: f64::NAN,
+            quadrature_estimate: f64::NAN,
+            i_drive: f64::NAN,
+            i_sense: f64::NAN,
+            i_drive_amplitude: f64::NAN,
+            i_sense_inphase: f64::NAN,
+            i_sense_quadrature: f64::NAN,
+            drive_frequency: f64::NAN,
+            frequency_split: f64::NAN,
+            pll_locked: false,
+            rate_estimate_mean: f64::NAN,
+            servo_state: f64::NAN,
+            servo_tuning_gain: f64::NAN,
+            servo_error: f64::NAN,
+        };
+        m.outputs.set(nan);
+        m.outputs_fresh.set(true);
+        for v in &VARIABLES {
+            if let (fmu::types::Causality::Output, fmu::Kind::Real(r)) = (v.causality, &v.kind) {
+                assert!((r.get)(&m).is_nan(), "{} does not read Outputs", v.name);
+            }
+        }
+        let fine = Outputs::default();
+        m.outputs.set(fine);
+        assert!(m.outputs_finite());
+        let fields: [fn(&mut Outputs) -> &mut f64; 13] = [
+            |o| &mut o.rate_estimate,
+            |o| &mut o.quadrature_estimate,
+            |o| &mut o.i_drive,
+            |o| &mut o.i_sense,
+            |o| &mut o.i_drive_amplitude,
+            |o| &mut o.i_sense_inphase,
+            |o| &mut o.i_sense_quadrature,
+            |o| &mut o.drive_frequency,
+            |o| &mut o.frequency_split,
+            |o| &mut o.rate_estimate_mean,
+            |o| &mut o.servo_state,
+            |o| &mut o.servo_tuning_gain,
+            |o| &mut o.servo_error,
+        ];
+        for field in fields {
+            let mut o = fine;
+            *field(&mut o) = f64::INFINITY;
+            m.outputs.set(o);
+            assert!(!m.outputs_finite());
+        }
+    }
 }

@@ -19,22 +19,35 @@ use gyro::contract::{
     MODE_MATCHING, PRESET,
 };
 
-use crate::model::EigenGyro;
+use crate::model::{EigenGyro, DEFAULT_MAX_INTERNAL_STEPS};
 
 /// Shorthand for the table entries.
 type V = Variable<EigenGyro>;
 
-/// The table of the listed positions (every position of [`CONTRACT`], in order).
+/// The table of the listed positions of [`CONTRACT`], the FMU's own variable, then the
+/// positions appended to the contract after it (so that no value reference moves).
 macro_rules! table {
-    ($($k:literal)*) => {
-        [$(variable::<$k>()),*]
+    ($($k:literal)*; $own:expr; $($k2:literal)*) => {
+        [$(variable::<$k>()),*, $own, $(variable::<$k2>()),*]
     };
 }
-/// The FMU variables, one per contract entry (the length is checked at compile time).
-pub static VARIABLES: [V; CONTRACT.len()] = table!(
+/// The FMU variables: the contract's entries up to `tuning_gain_limit` (the length is
+/// checked at compile time), the one the FMI layer adds, the work budget of a step (not a
+/// parameter of the gyro: of the FMI call), then the contract's entries appended after it
+/// (the second wave's), so every variable keeps its value reference.
+pub static VARIABLES: [V; CONTRACT.len() + 1] = table!(
     0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
-    33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62
-    63 64 65 66
+    33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48;
+    V::max_internal_steps(
+        |m| m.max_internal_steps,
+        |m, v| {
+            m.max_internal_steps = v;
+            Ok(())
+        },
+        DEFAULT_MAX_INTERNAL_STEPS,
+        "most internal steps of one fmi2DoStep (attempted integrator steps, exponential substeps, noise-grid segments); a step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start), so every call returns in bounded time"
+    );
+    49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66
 );
 
 /// The enumeration types of the contract, as the FMU declares them.
