@@ -122,9 +122,11 @@ fn starts_locked_at_the_operating_point() {
     assert!((o.drive_frequency - cal.omega_lock / TAU).abs() < 1e-6);
     // Mode matched: split below 1 ppm of f0.
     assert!(o.frequency_split < 1e-6 * 3.15e6, "{}", o.frequency_split);
-    // The zero-rate output is the feedthrough's, as the frequency domain predicts.
+    // The zero-rate output is the one the frequency domain predicts: its in-phase part is
+    // the bias the interface trims at initialization, its quadrature part stays.
     let (zi, zq) = predicted_zro(&g);
-    assert!((o.rate_estimate - zi).abs() < 1e-9 && (o.quadrature_estimate - zq).abs() < 1e-9);
+    assert!((g.calibration().bias_current / g.calibration().scale_factor - zi).abs() < 1e-12);
+    assert!(o.rate_estimate.abs() < 1e-9 && (o.quadrature_estimate - zq).abs() < 1e-9);
     // Scale factor at the matched point: the closed form with the sense mode's Q.
     let sf = cal.scale_factor;
     let closed = gyro::analysis::scale_factor_closed_form(
@@ -255,7 +257,11 @@ fn quadrature_estimate_zero_when_aligned_and_as_predicted_when_not() {
         o.quadrature_estimate,
         zq / sf
     );
-    assert!((o.rate_estimate - zi / sf).abs() < 1e-4 * (zq / sf).abs());
+    // The in-phase part is trimmed at initialization (the bias calibration at the setting
+    // in use), as predicted.
+    let trimmed = g.calibration().bias_current;
+    assert!((trimmed - zi).abs() < 1e-4 * zq.abs(), "{trimmed} vs {zi}");
+    assert!(o.rate_estimate.abs() < 1e-4 * (zq / sf).abs());
     assert!(o.quadrature_estimate.abs() > 10.0 * DPS);
 }
 

@@ -130,17 +130,17 @@ fn wrong_version_and_invalid_values_are_rejected() {
     }
     // A NaN in the state vector, correctly sealed: refused, naming the field.
     // Layout: header 20, device 21×8, electronics 3×8 + 2 + 3×8, fidelity 1, rtol 8,
-    // noise configuration 1 + 8 + 1 + 4×8, servo configuration 1 + 3×8, calibration 9×8
+    // noise configuration 1 + 8 + 1 + 4×8, servo configuration 1 + 3×8, calibration 10×8
     // (servo off: no servo constants), inputs 6×8, derivatives 6×8, time 8, anchor 8, step
     // means 2×8, servo state 3×8, then the state.
-    let state_at = 20 + 168 + 24 + 2 + 24 + 1 + 8 + 42 + 25 + 72 + 48 + 48 + 8 + 8 + 16 + 24;
+    let state_at = 20 + 168 + 24 + 2 + 24 + 1 + 8 + 42 + 25 + 80 + 48 + 48 + 8 + 8 + 16 + 24;
     let mut nan = bytes.clone();
     nan[state_at..state_at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
     reseal(&mut nan);
     let e = Gyro::deserialize(&nan).unwrap_err().to_string();
     assert!(e.contains("state"), "{e}");
     // An out-of-range input (rate, the first input), sealed: the input's own error.
-    let rate_at = 20 + 168 + 24 + 2 + 24 + 1 + 8 + 42 + 25 + 72;
+    let rate_at = 20 + 168 + 24 + 2 + 24 + 1 + 8 + 42 + 25 + 80;
     let mut fast = bytes.clone();
     fast[rate_at..rate_at + 8].copy_from_slice(&1e9f64.to_bits().to_le_bytes());
     reseal(&mut fast);

@@ -27,14 +27,6 @@ pub fn run(a: &Args) -> CmdResult {
         for (key, x) in analysis_entries(&f) {
             v.insert(key.into(), json!(x));
         }
-        v.insert(
-            "alpha_resolution".into(),
-            json!(cfg.conditions().alpha_resolution),
-        );
-        v.insert(
-            "kinetic_energy_convention".into(),
-            json!("time average (1/4) m w^2 |X|^2; the peak is twice it"),
-        );
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         let rows: [(&str, String); 19] = [

@@ -80,7 +80,6 @@ fn analyze_json_keeps_its_keys_and_adds_the_new_ones() {
         "in_phase_error_dps",
         "drive_s21_peak_db",
         "kinetic_energy_nJ",
-        "kinetic_energy_convention",
     ] {
         assert!(!v[key].is_null(), "{key}");
     }

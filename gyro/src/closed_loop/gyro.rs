@@ -78,6 +78,11 @@ pub struct Calibrated {
     pub gains: PllGains,
     /// Steady pickoff amplitude at initialization (A).
     pub drive_amplitude: f64,
+    /// In-phase sense current at zero rate at initialization (A): the interface's bias
+    /// trim, subtracted from the rate estimate (the zero-rate output of the feedthrough and
+    /// of the coefficient grid, as calibrated at start; what it does afterwards, e.g. with
+    /// temperature, stays in the estimate).
+    pub bias_current: f64,
     /// The mode-matching servo's constants (`None` with the servo off).
     pub servo: Option<ServoDesign>,
 }
@@ -207,6 +212,7 @@ impl Gyro {
         let tau = 2.0 * p.quality_factor / omega_center;
         let gains = PllGains::design(el.pll_bandwidth_hz, tau);
         let drive_amplitude = op.pickoff.norm() * inputs.drive_voltage;
+        let bias_current = op.zero_rate_output(&cond).0;
         let servo = if config.servo.active() {
             if config.fidelity != Fidelity::Envelope {
                 return Err(GyroError::ServoNeedsEnvelope);
@@ -232,6 +238,7 @@ impl Gyro {
             omega_center,
             gains,
             drive_amplitude,
+            bias_current,
             servo,
         };
 
@@ -340,6 +347,7 @@ impl Gyro {
             ("pll kp", cal_out.gains.kp),
             ("pll ki", cal_out.gains.ki),
             ("drive_amplitude", cal_out.drive_amplitude),
+            ("bias_current", cal_out.bias_current),
         ];
         let states = state.iter().map(|&x| ("initial state", x));
         let tolerances = scales.iter().map(|&x| ("state scale", x));
@@ -798,9 +806,9 @@ impl Gyro {
         let amp = id_i.hypot(id_q);
         let theta = Loop::theta(y);
         let mut out = Outputs {
-            rate_estimate: is_i / sf,
+            rate_estimate: (is_i - self.cal.bias_current) / sf,
             quadrature_estimate: is_q / sf,
-            rate_estimate_mean: self.step_mean[0] / sf,
+            rate_estimate_mean: (self.step_mean[0] - self.cal.bias_current) / sf,
             i_drive_amplitude: amp,
             i_sense_inphase: is_i,
             i_sense_quadrature: is_q,

@@ -83,6 +83,7 @@ impl Gyro {
             c.gains.kp,
             c.gains.ki,
             c.drive_amplitude,
+            c.bias_current,
         ]);
         // The servo's constants when it runs (its mode says whether they follow).
         if let Some(d) = &c.servo {
@@ -215,6 +216,7 @@ impl Gyro {
                 ki: f(&mut r, "ki")?,
             },
             drive_amplitude: f(&mut r, "drive_amplitude")?,
+            bias_current: f(&mut r, "bias_current")?,
             servo: if servo.active() {
                 Some(ServoDesign {
                     omega_p: f(&mut r, "servo omega_p")?,
