@@ -12,6 +12,8 @@
 //! - `eigengyro demo [--fmu-dir DIR] [--out DIR] [--set INSTANCE.NAME=VALUE ...]`: the
 //!   lane change, VehicleYaw -> EigenGyro through the master, with a CSV, a plot and a
 //!   summary of the gyro's error.
+//! - `eigengyro bench [--json]`: the envelope closed loop's cost per 1 ms step against its
+//!   exact-LTI limit, set-up, FMI-layer overhead and memory per instance.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
 //! - `eigengyro temperature [--from C] [--to C] [--points N] [--ramp MINUTES] [--json]`: the
@@ -77,6 +79,10 @@ enum Command {
     /// noisy run), judge it against the criteria; write DIR/devices.csv, DIR/summary.json
     /// and histograms. `population merge DIR... --out DIR` merges --shard runs.
     Population(commands::population::Args),
+    /// Measure the envelope closed loop per 1 ms step (noise off and on) against its exact-LTI
+    /// limit in the same process, the set-up, the FMI layer's overhead and the memory of one
+    /// instance (medians over interleaved rounds).
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -92,6 +98,7 @@ fn main() -> ExitCode {
         Command::Temperature(a) => commands::temperature::run(&a),
         Command::NoiseBudget(a) => commands::budget::run(&a),
         Command::Population(a) => commands::population::run(&a),
+        Command::Bench(a) => commands::bench::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

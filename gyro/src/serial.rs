@@ -1,15 +1,15 @@
 //! Byte-level helpers of the saved gyro state format (`Gyro::serialize`; little-endian, no
 //! pointers).
 //!
-//! # Format (version 5: version 4 with the device's temperature curves, Q difference,
+//! # Format (version 6: version 5 with the device's temperature curves, Q difference,
 //! damping axis and port capacitances, the servo's configuration, constants and state, the
-//! step means and the step-integral and lock-in states; version 4 added the tuning-gain
-//! resolution and limit after `alpha_resolution`; version 3 put the filter states in
-//! channel-pair order, see `electronics::idx`; version 2 added the noise configuration and
-//! generator state)
+//! bias trim, the step means and the step-integral and lock-in states; version 5 added the
+//! fast path's run of eligible intervals; version 4 the tuning-gain resolution and limit
+//! after `alpha_resolution`; version 3 put the filter states in channel-pair order, see
+//! `electronics::idx`; version 2 added the noise configuration and generator state)
 //! ```text
 //! magic    8 bytes  "EGYROST\0"
-//! version  u32 LE   5
+//! version  u32 LE   6
 //! length   u64 LE   payload bytes
 //! payload  length bytes (fields in the order of `Gyro::serialize`; f64 as IEEE bits LE,
 //!          u64/u32 LE, bool and enum as one byte)
@@ -22,7 +22,7 @@
 use crate::error::{GyroError, StateFault};
 
 pub(crate) const MAGIC: [u8; 8] = *b"EGYROST\0";
-pub(crate) const VERSION: u32 = 5;
+pub(crate) const VERSION: u32 = 6;
 const HEADER: usize = 8 + 4 + 8;
 
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {

@@ -119,9 +119,9 @@ fn bit_flips_are_detected() {
 #[test]
 fn wrong_version_and_invalid_values_are_rejected() {
     let bytes = running(Fidelity::Envelope).serialize();
-    // Version 4 (before the temperature curves, port capacitances, servo and step means) and
-    // a future version 6.
-    for version in [4u32, 6] {
+    // Versions 3, 4 and 5 (before the tuning-gain grid, the fast path's run of eligible
+    // intervals, the second wave's device, servo and step means) and a future version 7.
+    for version in [3u32, 4, 5, 7] {
         let mut other = bytes.clone();
         other[8..12].copy_from_slice(&version.to_le_bytes());
         reseal(&mut other);

@@ -1,21 +1,22 @@
 //! The closed-loop [`Gyro`]: initialization and calibration ([`Gyro::new`], [`Calibrated`]),
 //! inputs and their derivatives, one communication step ([`Gyro::advance`]: the noise-grid
-//! segments, the envelope fidelity's exponential substeps and their adaptive fallback, the
-//! carrier fidelity's integration, roll-back on failure; [`Gyro::advance_within`]: the same
-//! with a budget of internal steps), and the outputs.
+//! segments, the envelope fidelity's fast path, exponential substeps and adaptive fallback,
+//! the carrier fidelity's integration, roll-back on failure; [`Gyro::advance_within`]: the
+//! same with a budget of internal steps), and the outputs.
 
+use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
-    CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C, CARRIER_DIM,
-    ENVELOPE_DIM,
+    envelope_velocity, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C,
+    CARRIER_DIM, ENVELOPE_DIM,
 };
 use crate::analysis::OperatingPoint;
 use crate::calibrate::calibrate_for;
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
-use crate::electronics::{idx, Loop, PllGains};
+use crate::electronics::{idx, nco_phase_wrap, nco_sin_cos, Electronics, Loop, PllGains};
 use crate::error::{GyroError, Rule};
-use crate::noise_model::{force_factor, NoiseBank};
+use crate::noise_model::{force_factor, Held, NoiseBank};
 use crate::params::DeviceParams;
 use crate::servo::ServoDesign;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
@@ -60,6 +61,12 @@ impl Work {
             reached,
         }
     }
+}
+
+/// The exponential substeps of a segment of length `hs`: their number and length.
+fn exponential_substeps(hs: f64) -> (usize, f64) {
+    let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
+    (n as usize, hs / n)
 }
 
 /// Values fixed at initialization.
@@ -114,6 +121,11 @@ pub struct Gyro {
     /// What the current communication step may still spend (not serialized: set at the
     /// start of every step).
     pub(super) work: Work,
+    /// The envelope fidelity's held-coefficient fast path (its operators are derived data:
+    /// not serialized, rebuilt bit for bit from their keys).
+    pub(super) fast: FastPath,
+    /// The electronics constants of a step (derived from the configuration and calibration).
+    pub(super) electronics: Loop,
 }
 
 /// The servo's state between steps (see [`Gyro`]).
@@ -179,6 +191,8 @@ pub(super) struct MechCache {
     setting: Setting,
     mech: Mech,
     force_l: [[f64; 2]; 2],
+    /// `mech.split_hz()`.
+    split_hz: f64,
 }
 
 impl Gyro {
@@ -366,6 +380,7 @@ impl Gyro {
             },
         )?;
         let propagator = ExponentialEuler::new(env_atol, rtol)?;
+        let config_el = config.electronics;
         Ok(Gyro {
             config,
             gyro,
@@ -383,7 +398,21 @@ impl Gyro {
             noise,
             mech_cache: None,
             work: Work::UNLIMITED,
+            fast: FastPath::new(),
+            electronics: Self::electronics_of(&config_el, &cal_out),
         })
+    }
+
+    /// The electronics constants of a step for the electronics `el` and calibration `cal`.
+    pub(super) fn electronics_of(el: &Electronics, cal: &Calibrated) -> Loop {
+        let ps = el.sense_phase_deg.to_radians();
+        Loop {
+            wf: TAU * el.lpf_cutoff_hz,
+            gains: cal.gains,
+            omega_c: cal.omega_center,
+            cos_ps: ps.cos(),
+            sin_ps: ps.sin(),
+        }
     }
 
     /// The configuration.
@@ -468,6 +497,13 @@ impl Gyro {
         self.noise.as_ref().map(|s| &*s.bank)
     }
 
+    /// Whether the cached device matrices are those of the inputs `u`.
+    fn mech_cache_holds(&self, u: &Inputs) -> bool {
+        self.mech_cache
+            .as_ref()
+            .is_some_and(|c| c.temperature == u.temperature && c.setting == self.setting_for(u))
+    }
+
     /// Device matrices and Brownian force factor at the inputs `u`: from the cache when the
     /// temperature and setting are those it holds, else computed.
     fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
@@ -492,17 +528,18 @@ impl Gyro {
         Ok(MechCache {
             temperature: u.temperature,
             setting,
+            split_hz: mech.split_hz(),
             mech,
             force_l,
         })
     }
 
-    fn step_model(&self) -> Result<StepModel, GyroError> {
+    /// Whether the device matrices vary within the step (temperature, or without
+    /// `auto_align` the coefficients or tuning gain); an error for quantized coefficients
+    /// that are to vary.
+    fn varying_mech(&self) -> Result<bool, GyroError> {
         let el = &self.config.electronics;
-        let u = self.inputs;
         let d = self.d_inputs;
-        let theta = self.gyro.params().electrode_pair_angle_deg;
-        let MechCache { mech, force_l, .. } = self.mech_for(&u)?;
         let aligned = el.auto_align;
         let varying_mech = d.temperature != 0.0
             || (!aligned && (d.alpha_in != 0.0 || d.alpha_out != 0.0 || d.tuning_gain != 0.0));
@@ -521,21 +558,26 @@ impl Gyro {
                 rule: Rule::QuantizedCoefficientsHeld,
             });
         }
-        let ps = el.sense_phase_deg.to_radians();
+        Ok(varying_mech)
+    }
+
+    fn step_model(&self) -> Result<StepModel, GyroError> {
+        let u = self.inputs;
+        let theta = self.gyro.params().electrode_pair_angle_deg;
+        let MechCache { mech, force_l, .. } = self.mech_for(&u)?;
+        let varying_mech = self.varying_mech()?;
         Ok(StepModel {
             gyro: self.gyro,
             mech,
             varying_mech,
-            setting_fixed: aligned.then_some(self.cal.setting),
-            electronics: Loop {
-                wf: TAU * el.lpf_cutoff_hz,
-                gains: self.cal.gains,
-                omega_c: self.cal.omega_center,
-                cos_ps: ps.cos(),
-                sin_ps: ps.sin(),
-            },
+            setting_fixed: self
+                .config
+                .electronics
+                .auto_align
+                .then_some(self.cal.setting),
+            electronics: self.electronics,
             inputs: u,
-            d_inputs: d,
+            d_inputs: self.d_inputs,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
             pilot: self.cal.servo.map(|d| PilotStep {
@@ -571,11 +613,14 @@ impl Gyro {
             left: max_internal_steps,
         };
         GyroError::check_positive("step size", h)?;
-        self.inputs.at(&self.d_inputs, h).validate()?;
-        self.mech_cache = Some(self.mech_for(&self.inputs)?);
-        let model = self.step_model()?;
+        let end_inputs = self.inputs.at(&self.d_inputs, h);
+        end_inputs.validate()?;
+        if !self.mech_cache_holds(&self.inputs) {
+            self.mech_cache = Some(self.mech_for(&self.inputs)?);
+        }
         let memory: StepMemory = self.integrator.memory();
         let (cooldown0, stats0) = (self.propagator.cooldown, self.propagator.stats);
+        let (fast0, dwell0) = (self.fast.stats, self.fast.dwell);
         let mut saved: Option<Operator<ENVELOPE_DIM>> = None;
         let mut slot = self.noise.take();
         if let Some(s) = &mut slot {
@@ -583,12 +628,15 @@ impl Gyro {
         }
         let mut y = self.state;
         let bank = slot.as_mut().map(|s| &mut *s.bank);
-        let result = self.integrate_step(&model, h, &mut y, bank, &mut saved);
+        let result = self.integrate_step(h, &mut y, bank, &mut saved);
         if let Err(e) = result {
             self.integrator.restore(memory);
             let p = &mut self.propagator;
             p.cooldown = cooldown0;
             p.stats = stats0;
+            self.fast.stats = fast0;
+            self.fast.dwell = dwell0;
+            self.fast.forget_state();
             if let Some(c) = saved {
                 p.operator = c;
             }
@@ -601,7 +649,7 @@ impl Gyro {
         self.noise = slot;
         // Fold the phase deviation into the anchor; ψ restarts at 0.
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
-        self.phase_anchor = phi.rem_euclid(TAU);
+        self.phase_anchor = nco_phase_wrap(phi);
         y[idx::PSI] = 0.0;
         // The step means of the filtered sense pair; the integrals restart at 0.
         self.step_mean = [y[idx::INT] / h, y[idx::INT + 1] / h];
@@ -624,7 +672,7 @@ impl Gyro {
         self.state = y;
         self.time += h;
         if self.d_inputs != Inputs::ZERO {
-            self.inputs = self.inputs.at(&self.d_inputs, h);
+            self.inputs = end_inputs;
         }
         Ok(())
     }
@@ -633,23 +681,23 @@ impl Gyro {
     /// interval it touches, each with the noise held on that interval. A segment that covers
     /// a whole interval has length `h_n` exactly (not `t_{k+1} − t_k` in floating point), so
     /// every step pattern over the same grid takes the same substeps from the same states.
+    /// The step's model is built only when a segment needs more than the fast path's cached
+    /// operators.
     fn integrate_step(
         &mut self,
-        model: &StepModel,
         h: f64,
         y: &mut [f64; CARRIER_DIM],
         bank: Option<&mut NoiseBank>,
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
+        let mut model = None;
         let Some(b) = bank else {
-            let terms = (model.noise, model.electronics);
-            return self.segment(model, terms, 0.0, h, h, y, saved);
+            return self.interval(&mut model, None, 0.0, h, true, y, saved);
         };
         let hn = b.sample_period();
         // Relative 1e-9 of the grid: far above the rounding of a sum of communication steps,
         // far below any step a user means.
         let tol = 1e-9 * hn;
-        let sf = self.cal.scale_factor;
         let mut tau0 = 0.0;
         loop {
             let to_end = hn - b.pos;
@@ -663,11 +711,13 @@ impl Gyro {
                 let hs = if b.pos == 0.0 { hn } else { to_end };
                 (tau0 + hs, hs, true)
             };
-            let terms = model.noise_terms(&b.held(), sf);
+            let held = b.held();
+            // A whole grid interval (length h_n exactly) may take the fast path.
+            let whole = hs == hn;
             self.work.take(1.0, tau0)?;
-            self.segment(model, terms, tau0, tau1, hs, y, saved)?;
+            self.interval(&mut model, Some(&held), tau0, hs, whole, y, saved)?;
             if completes {
-                b.next()?;
+                b.next();
             } else {
                 b.pos += hs;
             }
@@ -676,6 +726,47 @@ impl Gyro {
             }
             tau0 = tau1;
         }
+    }
+
+    /// This step's model, built on first use.
+    fn model_in<'m>(&self, model: &'m mut Option<StepModel>) -> Result<&'m StepModel, GyroError> {
+        Ok(match model {
+            Some(m) => m,
+            empty => empty.insert(self.step_model()?),
+        })
+    }
+
+    /// One segment `[τ₀, τ₀ + hs]` of the step with the noise `held` (if any): the fast path
+    /// where it applies (a whole grid interval, or the step without noise), else
+    /// [`segment`](Self::segment) with the step's model.
+    #[allow(clippy::too_many_arguments)]
+    fn interval(
+        &mut self,
+        model: &mut Option<StepModel>,
+        held: Option<&Held>,
+        tau0: f64,
+        hs: f64,
+        whole: bool,
+        y: &mut [f64; CARRIER_DIM],
+        saved: &mut Option<Operator<ENVELOPE_DIM>>,
+    ) -> Result<(), GyroError> {
+        if whole && self.fast_applies() {
+            let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
+            if self.fast_interval(model, held, tau0, hs, &mut ye)? {
+                y[..ENVELOPE_DIM].copy_from_slice(&ye);
+                return Ok(());
+            }
+        } else {
+            self.fast.end_dwell();
+        }
+        // The state now moves otherwise than by the fast path.
+        self.fast.forget_state();
+        let m = self.model_in(model)?;
+        let terms = match held {
+            Some(h) => m.noise_terms(h, self.cal.scale_factor),
+            None => (m.noise, m.electronics),
+        };
+        self.segment(m, terms, tau0, tau0 + hs, hs, y, saved)
     }
 
     /// Integrate `[τ₀, τ₁]` (length `hs`) with the inputs of `model` and the noise `terms` held.
@@ -702,10 +793,9 @@ impl Gyro {
                     self.integrate_counted(&sys, &mut tau, &mut y[..ENVELOPE_DIM], tau1)?;
                 } else {
                     let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-                    let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
-                    self.work.take(n, tau0)?;
-                    let hss = hs / n;
-                    for k in 0..n as usize {
+                    let (n, hss) = exponential_substeps(hs);
+                    self.work.take(n as f64, tau0)?;
+                    for k in 0..n {
                         self.envelope_substep(&sys, tau0 + k as f64 * hss, hss, &mut ye, saved)?;
                     }
                     y[..ENVELOPE_DIM].copy_from_slice(&ye);
@@ -752,6 +842,86 @@ impl Gyro {
             }
             r => Ok(r?),
         }
+    }
+
+    /// Whether the fast path applies to this step at all: the envelope fidelity, exponential
+    /// propagation on (not the adaptive reference), the fast path on, nothing but the rate
+    /// varying within the step (device matrices and drive voltage held), and the rate slow
+    /// enough to stay with one operator for many steps; not with the mode-matching servo,
+    /// whose pilot varies within the interval (its steps take the exponential/adaptive path).
+    fn fast_applies(&self) -> bool {
+        let d = &self.d_inputs;
+        let aligned = self.config.electronics.auto_align;
+        let held = d.temperature == 0.0
+            && d.drive_voltage == 0.0
+            && (aligned || (d.alpha_in == 0.0 && d.alpha_out == 0.0 && d.tuning_gain == 0.0));
+        self.config.fidelity == Fidelity::Envelope
+            && self.exponential
+            && self.fast.enabled
+            && self.cal.servo.is_none()
+            && held
+            && FastPath::rate_is_slow(d.rate)
+    }
+
+    /// The fast path over `[τ₀, τ₀ + hs]` (see [`fast`](super::fast)) with the noise `held`:
+    /// `true` with `y` advanced, or `false` with `y` untouched when its remainder bound
+    /// declines (or its operator cannot be built). The step's model is built only to build an
+    /// operator.
+    fn fast_interval(
+        &mut self,
+        model: &mut Option<StepModel>,
+        held: Option<&Held>,
+        tau0: f64,
+        hs: f64,
+        y: &mut [f64; ENVELOPE_DIM],
+    ) -> Result<bool, GyroError> {
+        let Some(cache) = self.mech_cache.as_ref() else {
+            return Ok(false);
+        };
+        let (u, d) = (&self.inputs, &self.d_inputs);
+        let (rate0, rate1) = if d.rate == 0.0 {
+            (u.rate, u.rate)
+        } else {
+            (u.rate + d.rate * tau0, u.rate + d.rate * (tau0 + hs))
+        };
+        let key = Key {
+            temperature: u.temperature,
+            setting: cache.setting,
+            drive_voltage: u.drive_voltage,
+            rate_ref: FastPath::rate_ref(0.5 * (rate0 + rate1)),
+            h: hs,
+        };
+        let noise = held.map(|h| {
+            let terms = NoiseTerms::new(&cache.force_l, h, self.cal.scale_factor);
+            IntervalNoise::new(&terms, h.phase_sin_cos)
+        });
+        let exponential_ready = self.propagator.operator.h == exponential_substeps(hs).1;
+        if !self.fast.admit(&key, exponential_ready) {
+            return Ok(false);
+        }
+        if !self.fast.has(&key) {
+            let m = self.model_in(model)?;
+            let cx = Context {
+                model: m,
+                omega_lock: self.cal.omega_lock,
+                atol: self.propagator.atol(),
+                rtol: self.propagator.rtol(),
+            };
+            self.fast.build(&key, &cx);
+        }
+        Ok(self.fast.step(&key, y, rate0, rate1, noise.as_ref()))
+    }
+
+    /// Choose whether the envelope fidelity takes the held-coefficient fast path where its
+    /// remainder bound allows (`true`, the default) or always the exponential/adaptive path
+    /// (`false`, the reference the fast path is checked against).
+    pub fn set_fast_propagation(&mut self, on: bool) {
+        self.fast.enabled = on;
+    }
+
+    /// Work counters of the envelope fidelity's fast path.
+    pub fn fast_stats(&self) -> FastStats {
+        self.fast.stats
     }
 
     /// One exponential substep `[t₀, t₀ + hs]` of the envelope fidelity (see the module docs),
@@ -803,7 +973,8 @@ impl Gyro {
         let sf = self.cal.scale_factor;
         let (id_i, id_q) = (y[idx::DRIVE], y[idx::DRIVE + 1]);
         let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
-        let amp = id_i.hypot(id_q);
+        // No overflow or underflow at the scale of a current (hypot's guard is not needed).
+        let amp = (id_i * id_i + id_q * id_q).sqrt();
         let theta = Loop::theta(y);
         let mut out = Outputs {
             rate_estimate: (is_i - self.cal.bias_current) / sf,
@@ -818,38 +989,43 @@ impl Gyro {
             servo_error: self.servo.error / sf,
             ..Outputs::default()
         };
-        let Ok(mut model) = self.step_model() else {
-            return out;
+        let owned;
+        let cache = match &self.mech_cache {
+            Some(c) if self.mech_cache_holds(&self.inputs) => c,
+            _ => match self.mech_for(&self.inputs) {
+                Ok(c) => {
+                    owned = c;
+                    &owned
+                }
+                Err(_) => return out,
+            },
         };
-        if let Some(b) = self.bank() {
-            model = model.with_noise(&b.held(), sf);
+        if self.varying_mech().is_err() {
+            return out;
         }
-        let omega = model.electronics.omega(y);
+        let mech = &cache.mech;
+        let noise = match self.bank() {
+            Some(b) => NoiseTerms::new(&cache.force_l, &b.held(), sf),
+            None => NoiseTerms::default(),
+        };
+        let omega = self.electronics.omega_at(y, theta);
         out.drive_frequency = omega / TAU;
-        out.frequency_split = model.mech.split_hz();
+        out.frequency_split = cache.split_hz;
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let pc = model.pilot.map_or(0.0, |p| p.phase(0.0).cos());
-                let (vel, _) = model.envelope_velocity(
-                    &model.mech,
-                    &self.inputs,
-                    omega,
-                    y,
-                    model.noise.force,
-                    pc,
-                );
-                let (s, c) = self.phase_anchor.sin_cos();
+                let pc = self.cal.servo.map_or(0.0, |_| self.servo.phase.cos());
+                let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force, pc);
+                let (s, c) = nco_sin_cos(self.phase_anchor);
                 let rot = C::new(c, s);
                 let vd = (self.inputs.drive_voltage, self.d_inputs.drive_voltage);
-                let (id, is) = model.mech.envelope_currents(vel, omega, vd.0, vd.1);
+                let (id, is) = mech.envelope_currents(vel, omega, vd.0, vd.1);
                 out.i_drive = (id * rot).re;
-                out.i_sense = ((is + model.noise.current) * rot).re;
+                out.i_sense = ((is + noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
-                let (sp, cp) = self.phase_anchor.sin_cos();
-                let n = model.noise.current;
-                let mech = &model.mech;
+                let (sp, cp) = nco_sin_cos(self.phase_anchor);
+                let n = noise.current;
                 // The drive pair's voltage rate and the currents with their feedthrough, as
                 // in the carrier right-hand side.
                 let dv = self.d_inputs.drive_voltage * cp - self.inputs.drive_voltage * omega * sp;

@@ -198,22 +198,14 @@ pub(super) struct NoiseTerms {
     pub(super) bias_current: f64,
 }
 
-impl StepModel {
-    /// This step's model with the noise of one grid interval ([`noise_terms`](Self::noise_terms)).
-    pub(super) fn with_noise(&self, held: &Held, scale_factor: f64) -> StepModel {
-        let (noise, electronics) = self.noise_terms(held, scale_factor);
-        StepModel {
-            noise,
-            electronics,
-            ..*self
-        }
-    }
-
-    /// The noise of one grid interval in model units (force and current envelopes, bias) and
-    /// the electronics with the sense demodulation rotated by `φ_s + φ_n`.
-    pub(super) fn noise_terms(&self, held: &Held, scale_factor: f64) -> (NoiseTerms, Loop) {
-        let (l, z) = (self.force_l, held.force_z);
-        let terms = NoiseTerms {
+impl NoiseTerms {
+    /// The noise of one grid interval in model units: force envelopes `L z` (`force_l` the
+    /// scaled Cholesky factor of the damping), current envelope, bias current (the bias in
+    /// rad/s times the scale factor).
+    #[inline]
+    pub(super) fn new(force_l: &[[f64; 2]; 2], held: &Held, scale_factor: f64) -> Self {
+        let (l, z) = (force_l, held.force_z);
+        NoiseTerms {
             force: [
                 C::new(l[0][0] * z[0], l[0][0] * z[1]),
                 C::new(
@@ -223,7 +215,15 @@ impl StepModel {
             ],
             current: C::new(held.current[0], held.current[1]),
             bias_current: held.bias * scale_factor,
-        };
+        }
+    }
+}
+
+impl StepModel {
+    /// The noise of one grid interval in model units (force and current envelopes, bias) and
+    /// the electronics with the sense demodulation rotated by `φ_s + φ_n`.
+    pub(super) fn noise_terms(&self, held: &Held, scale_factor: f64) -> (NoiseTerms, Loop) {
+        let terms = NoiseTerms::new(&self.force_l, held, scale_factor);
         let mut e = self.electronics;
         if held.phase != 0.0 {
             // cos(φ_s + φ_n), sin(φ_s + φ_n) by angle addition (the bank keeps sin, cos of φ_n).
@@ -238,6 +238,11 @@ impl StepModel {
     #[inline]
     pub(super) fn inputs_at(&self, tau: f64) -> Inputs {
         self.inputs.at(&self.d_inputs, tau)
+    }
+
+    /// The pilot amplitude (0 without the servo).
+    pub(super) fn pilot_amplitude(&self) -> f64 {
+        self.pilot.map_or(0.0, |p| p.amplitude)
     }
 
     #[inline]
@@ -263,63 +268,57 @@ impl StepModel {
             Err(_) => self.mech,
         }
     }
+}
 
-    /// The pilot amplitude (0 without the servo).
-    pub(super) fn pilot_amplitude(&self) -> f64 {
-        self.pilot.map_or(0.0, |p| p.amplitude)
-    }
-
-    /// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`, with the
-    /// pilot at `pc = cos(ω_p t)` of its amplitude (0 without it).
-    #[inline]
-    pub(super) fn envelope_velocity(
-        &self,
-        mech: &Mech,
-        u: &Inputs,
-        omega: f64,
-        y: &[f64],
-        f: [C; 2],
-        pc: f64,
-    ) -> ([C; 2], [C; 2]) {
-        let q = [
-            C::new(y[idx::MECH], y[idx::MECH + 1]),
-            C::new(y[idx::MECH + 2], y[idx::MECH + 3]),
-        ];
-        let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
-        let mut b = [[C::ZERO; 2]; 2];
-        let (mut kg, mut bd) = (mech.kg, mech.b);
-        if pc != 0.0 {
-            for i in 0..2 {
-                bd[i] += pc * mech.bp[i];
-                for j in 0..2 {
-                    kg[i][j] -= pc * mech.kp[i][j];
-                }
-            }
-        }
-        let mut r = [
-            C::new(bd[0] * u.drive_voltage, 0.0) + f[0],
-            C::new(bd[1] * u.drive_voltage, 0.0) + f[1],
-        ];
+/// Envelope velocity phasor `jωQ + Q'` and `Q'` from `(2jωM + C + ΩG) Q' = r`.
+#[inline]
+pub(super) fn envelope_velocity(
+    mech: &Mech,
+    u: &Inputs,
+    omega: f64,
+    y: &[f64],
+    f: [C; 2],
+    pc: f64,
+) -> ([C; 2], [C; 2]) {
+    let q = [
+        C::new(y[idx::MECH], y[idx::MECH + 1]),
+        C::new(y[idx::MECH + 2], y[idx::MECH + 3]),
+    ];
+    let cr = |i: usize, j: usize| mech.c[i][j] + u.rate * mech.g[i][j];
+    let mut b = [[C::ZERO; 2]; 2];
+    // The servo's pilot at `pc = cos(ω_p t)` of its amplitude (0 without it).
+    let (mut kg, mut bd) = (mech.kg, mech.b);
+    if pc != 0.0 {
         for i in 0..2 {
+            bd[i] += pc * mech.bp[i];
             for j in 0..2 {
-                let mij = if i == j { mech.m } else { 0.0 };
-                b[i][j] = C::new(cr(i, j), if i == j { 2.0 * omega * mech.m } else { 0.0 });
-                let d = C::new(kg[i][j] - omega * omega * mij, omega * cr(i, j));
-                r[i] = r[i] - d * q[j];
+                kg[i][j] -= pc * mech.kp[i][j];
             }
         }
-        let det = b[0][0] * b[1][1] - b[0][1] * b[1][0];
-        let inv = det.recip();
-        let dq = [
-            (b[1][1] * r[0] - b[0][1] * r[1]) * inv,
-            (b[0][0] * r[1] - b[1][0] * r[0]) * inv,
-        ];
-        let vel = [
-            C::new(0.0, omega) * q[0] + dq[0],
-            C::new(0.0, omega) * q[1] + dq[1],
-        ];
-        (vel, dq)
     }
+    let mut r = [
+        C::new(bd[0] * u.drive_voltage, 0.0) + f[0],
+        C::new(bd[1] * u.drive_voltage, 0.0) + f[1],
+    ];
+    for i in 0..2 {
+        for j in 0..2 {
+            let mij = if i == j { mech.m } else { 0.0 };
+            b[i][j] = C::new(cr(i, j), if i == j { 2.0 * omega * mech.m } else { 0.0 });
+            let d = C::new(kg[i][j] - omega * omega * mij, omega * cr(i, j));
+            r[i] = r[i] - d * q[j];
+        }
+    }
+    let det = b[0][0] * b[1][1] - b[0][1] * b[1][0];
+    let inv = det.recip();
+    let dq = [
+        (b[1][1] * r[0] - b[0][1] * r[1]) * inv,
+        (b[0][0] * r[1] - b[1][0] * r[0]) * inv,
+    ];
+    let vel = [
+        C::new(0.0, omega) * q[0] + dq[0],
+        C::new(0.0, omega) * q[1] + dq[1],
+    ];
+    (vel, dq)
 }
 
 /// A small complex number type for the fixed-size envelope arithmetic.
@@ -396,14 +395,39 @@ impl OdeSystem for EnvelopeOde<'_> {
         let theta = Loop::theta(y);
         let omega = e.omega_at(y, theta);
         let phase = s.pilot.map(|p| p.phase(tau));
+        s.envelope_rhs(&mech, &u, e, n, y, theta, omega, phase, dydt);
+    }
+}
+
+impl StepModel {
+    /// The envelope right-hand side at `y` with the phase detector output `θ`, the NCO
+    /// frequency `ω` and the servo pilot's phase given (for [`EnvelopeOde`] those of `y`
+    /// and `τ`; the held-coefficient fast path also evaluates it with `θ`, `ω` and the
+    /// inputs apart, for its linearization, without a pilot: with the servo on it is not
+    /// used).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn envelope_rhs(
+        &self,
+        mech: &Mech,
+        u: &Inputs,
+        e: &Loop,
+        n: &NoiseTerms,
+        y: &[f64],
+        theta: f64,
+        omega: f64,
+        phase: Option<f64>,
+        dydt: &mut [f64],
+    ) {
         let pc = phase.map_or(0.0, f64::cos);
-        let (vel, dq) = s.envelope_velocity(&mech, &u, omega, y, n.force, pc);
-        let (d, sv) = mech.envelope_currents(vel, omega, u.drive_voltage, s.d_inputs.drive_voltage);
+        let (vel, dq) = envelope_velocity(mech, u, omega, y, n.force, pc);
+        let (d, sv) =
+            mech.envelope_currents(vel, omega, u.drive_voltage, self.d_inputs.drive_voltage);
         let sv = sv + n.current;
         let (si, sq) = e.sense_rotate(sv.re, sv.im);
         e.rhs_at(y, [d.re, d.im, si + n.bias_current, sq], theta, dydt);
         // The servo's lock-in: high-pass the filtered in-phase channel, demodulate it.
-        match (s.pilot, phase) {
+        match (self.pilot, phase) {
             (Some(p), Some(ph)) => {
                 let hp = y[idx::SENSE] - y[idx::HP];
                 dydt[idx::HP] = p.omega_hp * hp;
