@@ -8,9 +8,13 @@
 //! # Linearization
 //! An operator is built for a key `(temperature, setting, V_d, Ω_r, h)`. The reference `y_r`
 //! is the locked steady state of the envelope equations at the rate `Ω_r`: the NCO frequency
-//! `ω_r` at which the steady pickoff phasor `η_d u_out·(jωQ)`, `D(ω, Ω_r) Q = b V_d`, has zero
-//! phase (Newton), the filters at their DC values, `z_r = ω_r − ω_c`. `Ω_r` is the rate rounded
-//! to [`RATE_BUCKET`], so a varying rate moves between a few cached keys ([`SLOTS`]).
+//! `ω_r` at which the steady pickoff current `I_d = (c_d·(jωQ) + C_fp jω V_d)/(1 − ε)`,
+//! `D(ω, Ω_r) Q = b V_d` (the motional current and the drive pair's feedthrough, as the
+//! right-hand side forms it), has zero phase (Newton), the filters at their DC values (the
+//! sense filter at the sense current with its feedthrough), `z_r = ω_r − ω_c`; the step
+//! integrals, the high-pass and the lock-in feed nothing back and need no reference. `Ω_r` is
+//! the rate rounded to [`RATE_BUCKET`], so a varying rate moves between a few cached keys
+//! ([`SLOTS`]).
 //!
 //! With `θ` (phase detector), `ω` and `Ω` held, the right-hand side `F` is affine in the state
 //! and the noise, so the Jacobian `J` at `y_r` is assembled from differences over whole scales

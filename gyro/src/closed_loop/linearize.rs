@@ -4,7 +4,7 @@
 //! derivatives in the NCO frequency and the rate.
 
 use super::io::Inputs;
-use super::model::{dot_c, Mech, NoiseTerms, StepModel, C, ENVELOPE_DIM};
+use super::model::{Mech, NoiseTerms, StepModel, C, ENVELOPE_DIM};
 use crate::electronics::{idx, phase_detector, Loop};
 use solver::ode::exponential::Matrix;
 
@@ -151,12 +151,16 @@ impl Core<'_> {
         l
     }
 
-    /// The locked steady state at `rate`: `ω` with a real positive pickoff phasor (Newton on
-    /// its phase, from `omega0`) and the state there; `None` if Newton does not converge.
+    /// The locked steady state at `rate`: `ω` with a real positive pickoff current (Newton on
+    /// its phase, from `omega0`) and the state there; `None` if Newton does not converge. The
+    /// currents are the right-hand side's ([`Mech::envelope_currents`]: the motional current
+    /// with the feedthrough of the drive pair, held `V_d`): a reference without the
+    /// feedthrough is not the point the loop locks to, and every interval's remainder bound
+    /// then refused it.
     pub(super) fn steady_state(&self, rate: f64, omega0: f64) -> Option<([f64; N], f64)> {
         let m = &self.mech;
         let vd = self.inputs.drive_voltage;
-        let solve = |omega: f64| -> ([C; 2], C) {
+        let solve = |omega: f64| -> ([C; 2], (C, C)) {
             let d = |i: usize, j: usize| {
                 let mij = if i == j { m.m } else { 0.0 };
                 C::new(
@@ -169,10 +173,13 @@ impl Core<'_> {
             let r = [C::new(m.b[0] * vd, 0.0), C::new(m.b[1] * vd, 0.0)];
             let q = [(dd * r[0] - b * r[1]) * inv, (a * r[1] - c * r[0]) * inv];
             let jw = C::new(0.0, omega);
-            (q, dot_c(m.cd, [jw * q[0], jw * q[1]]))
+            (
+                q,
+                m.envelope_currents([jw * q[0], jw * q[1]], omega, vd, 0.0),
+            )
         };
         let phase = |omega: f64| {
-            let (_, p) = solve(omega);
+            let (_, (p, _)) = solve(omega);
             p.im / p.re
         };
         // The envelope's damping rate: the scale of the resonance in ω.
@@ -192,13 +199,11 @@ impl Core<'_> {
                 break;
             }
         }
-        let (q, p) = solve(omega);
+        let (q, (p, sv)) = solve(omega);
         if !converged || p.re.is_nan() || p.re <= 0.0 {
             return None;
         }
         let e = &self.model.electronics;
-        let jw = C::new(0.0, omega);
-        let sv = dot_c(m.cs, [jw * q[0], jw * q[1]]);
         let (si, sq) = e.sense_rotate(sv.re, sv.im);
         let mut y = [0.0; N];
         y[idx::DRIVE] = p.re;
