@@ -113,36 +113,70 @@ fn assert_outputs_never_non_finite_with_ok(inst: &Instance, what: &str) {
     }
 }
 
-/// `fmi2DoStep(0, 1e300)` with no stop time returns fmi2Discard within a second on each
-/// fidelity, with and without noise, and on the vehicle; the time reached is what
-/// `fmi2LastSuccessfulTime` reports and the message names the budget.
+/// A start value an instance is staged with.
+#[derive(Debug, Clone, Copy)]
+enum Set {
+    Bool(bool),
+    Int(i32),
+    Real(f64),
+}
+
+/// `fmi2DoStep(0, h)` with no stop time and a step far beyond the default work budget
+/// returns fmi2Discard within a second on each fidelity, with and without noise, in the
+/// configurations whose internal work is the most expensive (a 1 kHz noise grid: operator
+/// builds; the same at f0 = 1e8: adaptive fallbacks; a 1 MHz grid: segments), and on the
+/// vehicle, also stiff; the time reached is what `fmi2LastSuccessfulTime` reports and the
+/// message names the budget. The 1000 s envelope steps with noise get past the first check
+/// (their substeps' least cost fits the budget) and run out of it on the way (without noise
+/// the fast path takes a step of any length in one interval).
 #[test]
 fn huge_steps_return_discard_within_the_work_budget() {
-    type Setup = fn(&Instance);
-    let cases: [(&str, &'static Fmu, Setup); 5] = [
-        ("envelope", gyro_fmu(), |_| {}),
-        ("envelope noise", gyro_fmu(), |i| {
-            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-        }),
-        ("carrier", gyro_fmu(), |i| {
-            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-        }),
-        ("carrier noise", gyro_fmu(), |i| {
-            assert_eq!(set_int(i, "fidelity", 2), FMI2_OK);
-            assert_eq!(set_bool(i, "noise", true), FMI2_OK);
-        }),
-        ("vehicle", vehicle_fmu(), |_| {}),
+    use Set::{Bool, Int, Real};
+    let noise = ("noise", Bool(true));
+    let carrier = ("fidelity", Int(2));
+    let grid = |hz| ("noise_sample_rate", Real(hz));
+    let stiff = [
+        ("mass", Real(1.0)),
+        ("yaw_inertia", Real(1.0)),
+        ("cornering_stiffness_front", Real(1e8)),
+        ("cornering_stiffness_rear", Real(1e8)),
     ];
-    for (what, fmu, setup) in cases {
+    let (g, v) = (gyro_fmu(), vehicle_fmu());
+    // What, on which FMU, staged with which values, the step.
+    type Case = (&'static str, &'static Fmu, Vec<(&'static str, Set)>, f64);
+    let cases: Vec<Case> = vec![
+        ("envelope", g, vec![], 1e300),
+        ("envelope noise", g, vec![noise], 1e300),
+        ("envelope noise 1 kHz", g, vec![noise, grid(1e3)], 1000.0),
+        (
+            "envelope noise 1 kHz, f0 1e8",
+            g,
+            vec![noise, grid(1e3), ("f0", Real(1e8))],
+            1000.0,
+        ),
+        ("envelope noise 1 MHz", g, vec![noise, grid(1e6)], 1000.0),
+        ("carrier", g, vec![carrier], 1e300),
+        ("carrier noise", g, vec![carrier, noise], 1e300),
+        ("vehicle", v, vec![], 1e300),
+        ("vehicle stiff", v, stiff.to_vec(), 1e300),
+    ];
+    for (what, fmu, settings, h) in cases {
         // The whole session on a watchdogged thread (an instance stays on its thread).
         let (status, elapsed, reached, msgs) = within(Duration::from_secs(20), move || {
             let inst = staged(fmu, 0.0, |i| {
-                setup(i);
+                for (name, value) in settings {
+                    let status = match value {
+                        Bool(b) => set_bool(i, name, b),
+                        Int(n) => set_int(i, name, n),
+                        Real(x) => set_real(i, name, x),
+                    };
+                    assert_eq!(status, FMI2_OK, "{name}");
+                }
                 FMI2_OK
             });
             assert_eq!(exit(&inst), FMI2_OK);
             let start = Instant::now();
-            let s = inst.raw_step(0.0, 1e300);
+            let s = inst.raw_step(0.0, h);
             let elapsed = start.elapsed();
             (
                 s,
@@ -151,12 +185,12 @@ fn huge_steps_return_discard_within_the_work_budget() {
                 inst.take_messages(),
             )
         });
-        eprintln!("{what}: fmi2DoStep(0, 1e300) = {status} after {elapsed:?}");
+        eprintln!("{what}: fmi2DoStep(0, {h:e}) = {status} after {elapsed:?}");
         assert_eq!(status, FMI2_DISCARD, "{what}");
         assert!(elapsed < Duration::from_secs(1), "{what}: {elapsed:?}");
         let (s, t) = reached;
         assert_eq!(s, FMI2_OK, "{what}");
-        assert!((0.0..1e300).contains(&t), "{what}: reached {t}");
+        assert!((0.0..h).contains(&t), "{what}: reached {t}");
         assert!(
             msgs.iter().any(|m| m.message.contains("internal steps")),
             "{what}: {msgs:?}"
@@ -532,6 +566,26 @@ fn crafted_serialized_states_are_refused_with_the_field_named() {
     let (s, msg) = deserialize(&target, &b);
     assert_eq!(s, FMI2_ERROR, "NaN rate derivative accepted");
     assert!(msg.contains("derivative"), "{msg}");
+    // A state of the gyro's earlier model versions (6: main's before the second wave was
+    // merged, 7: the second wave's before main's fast path and work units were), correctly
+    // sealed: refused, naming both versions.
+    let good = serialize(&before);
+    let glen = u32::from_le_bytes(good[12..16].try_into().unwrap()) as usize;
+    let at = 16 + glen;
+    let current = u32::from_le_bytes(good[at..at + 4].try_into().unwrap());
+    assert_eq!(current, 8);
+    for old in [6u32, 7] {
+        let mut b = good.clone();
+        b[at..at + 4].copy_from_slice(&old.to_le_bytes());
+        reseal(&mut b);
+        let (s, msg) = deserialize(&target, &b);
+        assert_eq!(s, FMI2_ERROR, "model state version {old} accepted");
+        assert!(
+            msg.contains(&format!("model state version {old}, expected 8")),
+            "{msg}"
+        );
+        assert_eq!(target.raw_call(|f| f.reset), FMI2_OK);
+    }
 }
 
 /// An input extrapolated by its derivative past its declared range (found by the fuzz

@@ -42,6 +42,7 @@
 //! integrator's step size carries over between steps and is reset at breakpoints.
 
 use solver::ode::{Dop853, Integrator, OdeError, OdeSystem, Options, StepMemory, Tolerance};
+use solver::subnormal::FlushSubnormals;
 
 /// Why a vehicle could not be built or stepped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -66,9 +67,9 @@ pub enum VehicleError {
         /// Domain.
         reason: &'static str,
     },
-    /// A step needed more integrator steps than it was given
-    /// ([`Vehicle::advance_within`]); the vehicle is at the last accepted time.
-    #[error("the step needs more than {limit} internal steps (attempted integrator steps); it was stopped at t = {reached}")]
+    /// A step needed more work than its budget ([`Vehicle::advance_within`]); the vehicle
+    /// is at the last accepted time.
+    #[error("the step needs more work than its budget of {limit} internal steps (one internal step: the work of 12 right-hand-side evaluations; see max_internal_steps); it was stopped at t = {reached}")]
     WorkLimit {
         /// The internal steps it was given.
         limit: u64,
@@ -83,6 +84,14 @@ pub enum VehicleError {
 /// Most attempted integrator steps in one call of the integrator, whatever the budget of
 /// the step ([`Options`]' default).
 const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
+
+/// Right-hand-side evaluations in one internal step, the unit of a step's work budget:
+/// one attempted DOP853 step (0.3–0.5 µs for this system on a 2020s x86-64 core).
+pub const EVALUATIONS_PER_STEP: u64 = 12;
+
+/// Evaluations charged for one call of the integrator besides its own (its set-up and
+/// reset at a steering breakpoint).
+const EVALUATIONS_PER_CALL: u64 = 4;
 
 /// Vehicle parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -521,6 +530,9 @@ pub struct Vehicle {
     pub x: [f64; 4],
     rtol: f64,
     integrator: Dop853,
+    /// Right-hand-side evaluations charged to the last [`advance_within`]
+    /// (Self::advance_within), its call overheads included (derived data, not state).
+    pub work_spent: u64,
 }
 
 impl Vehicle {
@@ -550,6 +562,7 @@ impl Vehicle {
             x: [0.0; 4],
             rtol,
             integrator,
+            work_spent: 0,
         })
     }
 
@@ -578,11 +591,13 @@ impl Vehicle {
         self.advance_within(t_end, u64::MAX)
     }
 
-    /// [`advance`](Self::advance) attempting at most `max_internal_steps` integrator steps
-    /// in all (over every piece between breakpoints), so that a step of any size returns
-    /// in bounded time; one that needs more fails with [`VehicleError::WorkLimit`], the
-    /// vehicle at the last accepted time. The count is deterministic (the same on any
-    /// machine).
+    /// [`advance`](Self::advance) with a work budget of `max_internal_steps` internal steps
+    /// of [`EVALUATIONS_PER_STEP`] right-hand-side evaluations each, over every piece
+    /// between breakpoints (each integrator call charged its evaluations, the initial step
+    /// size's and rejected steps' included, and [`EVALUATIONS_PER_CALL`] more), so that a
+    /// step of any size returns in bounded time; one that needs more fails with
+    /// [`VehicleError::WorkLimit`], the vehicle at the last accepted time. The count is
+    /// deterministic (the same on any machine).
     pub fn advance_within(
         &mut self,
         t_end: f64,
@@ -590,7 +605,11 @@ impl Vehicle {
     ) -> Result<usize, VehicleError> {
         let (bps, nbp) = self.steering.breakpoints();
         let mut crossed = 0;
-        let mut left = max_internal_steps;
+        // A vehicle coming to rest must not cost a hundred times more.
+        let _flush = FlushSubnormals::new();
+        let budget = max_internal_steps.saturating_mul(EVALUATIONS_PER_STEP);
+        let mut left = budget;
+        self.work_spent = 0;
         while self.t < t_end {
             let next_bp = bps[..nbp]
                 .iter()
@@ -606,7 +625,8 @@ impl Vehicle {
                 input: self.input,
             };
             let mut t = self.t;
-            let cap = left.min(INTEGRATOR_MAX_STEPS as u64);
+            let steps_left = left.saturating_sub(EVALUATIONS_PER_CALL) / EVALUATIONS_PER_STEP;
+            let cap = steps_left.min(INTEGRATOR_MAX_STEPS as u64);
             let exhausted = |reached| VehicleError::WorkLimit {
                 limit: max_internal_steps,
                 reached,
@@ -615,13 +635,16 @@ impl Vehicle {
                 return Err(exhausted(t));
             }
             self.integrator.set_max_steps(cap as usize);
-            let attempts = |i: &Dop853| (i.stats().steps + i.stats().rejected) as u64;
-            let before = attempts(&self.integrator);
+            let before = self.integrator.stats().rhs_evals as u64;
             let result = self
                 .integrator
                 .integrate(&rhs, &mut t, &mut self.x, seg_end);
-            left = left.saturating_sub(attempts(&self.integrator) - before);
+            let evals = self.integrator.stats().rhs_evals as u64 - before;
             self.t = t;
+            // May overrun what was left by the initial step's evaluations and the last
+            // attempt's: the next piece then finds nothing left.
+            left = left.saturating_sub(evals + EVALUATIONS_PER_CALL);
+            self.work_spent = budget - left;
             match result {
                 Err(OdeError::TooManySteps { .. }) if cap < INTEGRATOR_MAX_STEPS as u64 => {
                     return Err(exhausted(t))
@@ -939,5 +962,54 @@ mod tests {
             ..Steering::default()
         };
         assert!(Vehicle::new(VehicleParams::default(), s, 1e-8, 0.0).is_err());
+    }
+
+    /// A step beyond the work budget, on the default vehicle, a stiff one (1 kg, 1 kg m²,
+    /// 1e8 N/rad tyres at 0.1 m/s) and a lane change of 100 Hz (an integrator call per
+    /// breakpoint), fails with `WorkLimit` having spent its budget (in evaluations) and no
+    /// more than one integrator call's overrun (its set-up, initial step and last attempt),
+    /// the same units on every run.
+    #[test]
+    fn a_step_beyond_the_budget_stops_having_spent_it() {
+        let stiff = VehicleParams {
+            mass: 1.0,
+            yaw_inertia: 1.0,
+            cornering_stiffness_front: 1e8,
+            cornering_stiffness_rear: 1e8,
+            speed: 0.1,
+            ..VehicleParams::default()
+        };
+        let fast = Steering {
+            frequency: 100.0,
+            dwell: 0.0,
+            start_time: 0.0,
+            ..Steering::default()
+        };
+        let budget = 20_000;
+        let units = budget * EVALUATIONS_PER_STEP;
+        for (what, p, s) in [
+            ("default", VehicleParams::default(), Steering::default()),
+            ("stiff", stiff, Steering::default()),
+            ("100 Hz lane change", VehicleParams::default(), fast),
+        ] {
+            let run = || {
+                let mut v = Vehicle::new(p, s, 1e-8, 0.0).unwrap();
+                let e = v.advance_within(1e6, budget).unwrap_err();
+                (e.to_string(), v.work_spent, v.t)
+            };
+            let (e, spent, t) = run();
+            assert!(e.contains("internal steps"), "{what}: {e}");
+            assert!(t < 1e6, "{what}: {t}");
+            // The last call stops when what is left pays for no attempt: less than its
+            // set-up and one attempt is left; a rejected attempt evaluates 11, not 12.
+            let slack = EVALUATIONS_PER_CALL + EVALUATIONS_PER_STEP;
+            assert!(
+                12 * (spent + slack) >= 11 * units,
+                "{what}: {spent} of {units}"
+            );
+            let overrun = EVALUATIONS_PER_CALL + 2 + EVALUATIONS_PER_STEP;
+            assert!(spent <= units + overrun, "{what}: {spent} of {units}");
+            assert_eq!(run(), (e, spent, t), "{what}");
+        }
     }
 }

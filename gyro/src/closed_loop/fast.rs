@@ -386,11 +386,13 @@ impl FastPath {
 
     /// Build and cache the operator of `key` (remembering the key if it cannot be built),
     /// replacing the oldest when all [`SLOTS`] are in use.
-    pub(super) fn build(&mut self, key: &Key, cx: &Context) {
+    /// Returns the matrix products its `φ`s formed (for the work budget).
+    pub(super) fn build(&mut self, key: &Key, cx: &Context) -> u64 {
         self.stats.builds += 1;
-        let Some(s) = Slot::build(key, cx) else {
+        let mut products = 0;
+        let Some(s) = Slot::build(key, cx, &mut products) else {
             self.failed = Some(*key);
-            return;
+            return products;
         };
         let i = if self.slots.len() < SLOTS {
             self.slots.push(s);
@@ -403,6 +405,7 @@ impl FastPath {
         };
         self.memo = None;
         self.last = i;
+        products
     }
 
     /// The caller moved the state otherwise than by [`step`](Self::step) (or rolled it back).
@@ -526,7 +529,7 @@ fn rotate_sense(y: &mut [f64; N], (sn, cn): (f64, f64), sign: f64) {
 impl Slot {
     /// Build the operator of `key` (module docs); `None` if the reference or the `φ`s cannot
     /// be computed.
-    fn build(key: &Key, cx: &Context) -> Option<Slot> {
+    fn build(key: &Key, cx: &Context, products: &mut u64) -> Option<Slot> {
         let model = cx.model;
         let inputs = Inputs {
             rate: key.rate_ref,
@@ -563,8 +566,9 @@ impl Slot {
         // The sense pairs and ψ feed nothing back: the φs on the block-triangular form (the
         // dense computation if a configuration ever coupled them back).
         const LOOP: usize = N - OUTPUT_ONLY.len();
-        let d = Discretization::<N>::new_lower::<LOOP, 9>(&l, key.h, w, &OUTPUT_ONLY)
-            .or_else(|| Discretization::new(&l, key.h, w))?;
+        let d =
+            Discretization::<N>::new_lower_counted::<LOOP, 9>(&l, key.h, w, &OUTPUT_ONLY, products)
+                .or_else(|| Discretization::new_counted(&l, key.h, w, products))?;
         let c = matvec(&d.p1, &f_r);
         let g0 = matvec(&d.p1, &f_rate);
         let g1 = matvec(&d.p2, &f_rate);

@@ -88,9 +88,11 @@
 //! - `fast.rs`: the envelope fidelity's held-coefficient fast path and its operators.
 //! - `gyro.rs`: the [`Gyro`] itself — initialization, `advance`, segments, outputs.
 //! - `serialize.rs`: saving and restoring a [`Gyro`].
+//! - `work.rs`: the work budget of a step, what each kind of internal work is charged
+//!   ([`WORK_UNITS_PER_STEP`] units to an internal step).
 //!
-//! In dependency order: `io` ← `model` ← `linearize` ← `fast` ← `gyro` ← `serialize`; this file only
-//! re-exports.
+//! In dependency order: `io` ← `model` ← `linearize` ← `fast` ← `gyro` ← `serialize`, and
+//! `work` ← `gyro`; this file only re-exports.
 
 mod fast;
 mod gyro;
@@ -98,8 +100,10 @@ mod io;
 mod linearize;
 mod model;
 mod serialize;
+mod work;
 
 pub use fast::FastStats;
 pub use gyro::{Calibrated, Gyro};
 pub use io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 pub use model::{CARRIER_DIM, ENVELOPE_DIM};
+pub use work::{DEFAULT_MAX_INTERNAL_STEPS, WORK_UNITS_PER_STEP};

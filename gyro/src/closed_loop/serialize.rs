@@ -2,9 +2,10 @@
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
 use super::fast::{Dwell, FastPath, Key};
-use super::gyro::{Calibrated, Gyro, NoiseSlot, ServoState, Work};
+use super::gyro::{Calibrated, Gyro, NoiseSlot, ServoState};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
+use super::work::Work;
 use crate::device::{Gyroscope, Setting};
 use crate::electronics::{Electronics, PllGains};
 use crate::error::{GyroError, StateFault};

@@ -180,9 +180,19 @@ fn balance<const N: usize>(x: &mut Matrix<N>) -> [f64; N] {
 /// `(φ₁(X), φ₂(X))` of a matrix stored by columns (see the module docs); `None` for a
 /// non-finite `X` or result.
 pub fn phi12<const N: usize>(x: &Matrix<N>) -> Option<(Matrix<N>, Matrix<N>)> {
+    phi12_counted(x, &mut 0)
+}
+
+/// [`phi12`], adding to `products` the `N × N` matrix products it forms (`TAYLOR_DEGREE + 2`,
+/// and 3 per doubling but the last's 2): a measure of its work that does not depend on the
+/// machine, for callers that budget it (`s` doublings cost about `3s` products more).
+pub fn phi12_counted<const N: usize>(
+    x: &Matrix<N>,
+    products: &mut u64,
+) -> Option<(Matrix<N>, Matrix<N>)> {
     let mut xb = *x;
     let d = balance(&mut xb);
-    let (p1, p2) = phi12_balanced(&xb)?;
+    let (p1, p2) = phi12_balanced(&xb, products)?;
     // φ(X) = D φ(D⁻¹ X D) D⁻¹: entry (i, j) times d_i / d_j.
     let undo = |f: &Matrix<N>| -> Matrix<N> {
         std::array::from_fn(|j| std::array::from_fn(|i| f[j][i] * d[i] / d[j]))
@@ -281,7 +291,7 @@ impl<const P: usize, const Q: usize> Square for Lower<P, Q> {
     }
 }
 
-fn phi12_balanced<M: Square>(x: &M) -> Option<(M, M)> {
+fn phi12_balanced<M: Square>(x: &M, products: &mut u64) -> Option<(M, M)> {
     let norm = x.norm_1();
     if !norm.is_finite() {
         return None;
@@ -291,6 +301,7 @@ fn phi12_balanced<M: Square>(x: &M) -> Option<(M, M)> {
     } else {
         0
     };
+    *products += (TAYLOR_DEGREE + 2) as u64 + (3 * s as u64).saturating_sub(1);
     let xs = M::lin(0.5f64.powi(s), x, 0.0, x);
     let eye = M::eye();
     // 1/(k+2)! for k = 0..=TAYLOR_DEGREE.
@@ -330,6 +341,16 @@ pub fn phi12_lower<const N: usize, const P: usize, const Q: usize>(
     x: &Matrix<N>,
     out: &[usize; Q],
 ) -> Option<(Matrix<N>, Matrix<N>)> {
+    phi12_lower_counted::<N, P, Q>(x, out, &mut 0)
+}
+
+/// [`phi12_lower`], adding to `products` its block products as [`phi12_counted`] counts
+/// (each costs about half a dense one for 9 + 5).
+pub fn phi12_lower_counted<const N: usize, const P: usize, const Q: usize>(
+    x: &Matrix<N>,
+    out: &[usize; Q],
+    products: &mut u64,
+) -> Option<(Matrix<N>, Matrix<N>)> {
     if P + Q != N || out.iter().any(|&k| k >= N) {
         return None;
     }
@@ -361,7 +382,7 @@ pub fn phi12_lower<const N: usize, const P: usize, const Q: usize>(
         c: std::array::from_fn(|j| std::array::from_fn(|i| at(&xb, j, P + i))),
         d: std::array::from_fn(|j| std::array::from_fn(|i| at(&xb, P + j, P + i))),
     };
-    let (f1, f2) = phi12_balanced(&blocks)?;
+    let (f1, f2) = phi12_balanced(&blocks, products)?;
     // Back to the original order, undoing the balancing: entry (i, j) times d_i / d_j.
     let full = |f: &Lower<P, Q>| -> Matrix<N> {
         let mut m: Matrix<N> = zero();
@@ -390,9 +411,10 @@ fn scaled_phi12<const N: usize>(
     l: &Matrix<N>,
     h: f64,
     scale: &[f64; N],
+    products: &mut u64,
 ) -> Option<(Matrix<N>, Matrix<N>, Matrix<N>)> {
     let x = scaled(l, h, scale);
-    let (f1, f2) = phi12(&x)?;
+    let (f1, f2) = phi12_counted(&x, products)?;
     Some((x, f1, f2))
 }
 
@@ -433,7 +455,19 @@ impl<const N: usize> Discretization<N> {
     /// The discretization of `L` over `h` in the coordinates of `scale` (each > 0); `None`
     /// when the `φ`s are not finite.
     pub fn new(l: &Matrix<N>, h: f64, scale: &[f64; N]) -> Option<Self> {
-        let (x, f1, f2) = scaled_phi12(l, h, scale)?;
+        Self::new_counted(l, h, scale, &mut 0)
+    }
+
+    /// [`new`](Self::new), adding to `products` the matrix products its `φ`s formed
+    /// ([`phi12_counted`]) and the one of `Φ`.
+    pub fn new_counted(
+        l: &Matrix<N>,
+        h: f64,
+        scale: &[f64; N],
+        products: &mut u64,
+    ) -> Option<Self> {
+        let (x, f1, f2) = scaled_phi12(l, h, scale, products)?;
+        *products += 1;
         Some(Self::from_phis(&x, &f1, &f2, h, scale))
     }
 
@@ -446,8 +480,21 @@ impl<const N: usize> Discretization<N> {
         scale: &[f64; N],
         out: &[usize; Q],
     ) -> Option<Self> {
+        Self::new_lower_counted::<P, Q>(l, h, scale, out, &mut 0)
+    }
+
+    /// [`new_lower`](Self::new_lower), adding to `products` the products its `φ`s formed
+    /// ([`phi12_lower_counted`]) and the one of `Φ`.
+    pub fn new_lower_counted<const P: usize, const Q: usize>(
+        l: &Matrix<N>,
+        h: f64,
+        scale: &[f64; N],
+        out: &[usize; Q],
+        products: &mut u64,
+    ) -> Option<Self> {
         let x = scaled(l, h, scale);
-        let (f1, f2) = phi12_lower::<N, P, Q>(&x, out)?;
+        let (f1, f2) = phi12_lower_counted::<N, P, Q>(&x, out, products)?;
+        *products += 1;
         Some(Self::from_phis(&x, &f1, &f2, h, scale))
     }
 
@@ -536,6 +583,20 @@ pub struct ExponentialEuler<const N: usize> {
     pub cooldown: u32,
     /// Work counters.
     pub stats: ExponentialStats,
+    /// Right-hand-side evaluations and matrix products of the `φ`s so far: the work done,
+    /// counted the same on any machine (for a caller's work budget; not part of a state).
+    pub work: ExponentialWork,
+}
+
+/// Work an [`ExponentialEuler`] has done, in operations whose cost does not vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExponentialWork {
+    /// Evaluations of `f` (steps and difference Jacobians).
+    pub rhs_evals: u64,
+    /// `N × N` matrix products formed for the `φ`s ([`phi12_counted`]).
+    pub matrix_products: u64,
+    /// Step attempts (each also about four matrix–vector products).
+    pub attempts: u64,
 }
 
 impl<const N: usize> ExponentialEuler<N> {
@@ -566,6 +627,7 @@ impl<const N: usize> ExponentialEuler<N> {
             rtol,
             cooldown: 0,
             stats: ExponentialStats::default(),
+            work: ExponentialWork::default(),
         })
     }
 
@@ -601,11 +663,12 @@ impl<const N: usize> ExponentialEuler<N> {
             yp[j] += dj;
             ym[j] -= dj;
             let (fp, fm) = (Self::eval(sys, tau0, &yp), Self::eval(sys, tau0, &ym));
+            self.work.rhs_evals += 2;
             for i in 0..N {
                 l[j][i] = (fp[i] - fm[i]) / (yp[j] - ym[j]);
             }
         }
-        self.operator = match scaled_phi12(&l, h, &self.atol) {
+        self.operator = match scaled_phi12(&l, h, &self.atol, &mut self.work.matrix_products) {
             Some((_, f1, f2)) => Operator {
                 h,
                 l,
@@ -697,6 +760,8 @@ impl<const N: usize> ExponentialEuler<N> {
             }
             loop {
                 if self.operator.h == h {
+                    self.work.attempts += 1;
+                    self.work.rhs_evals += 2 + u64::from(time_varying);
                     if let Attempt::Accepted { y, .. } = self.attempt(sys, tau0, y0, time_varying) {
                         accepted = Some(y);
                         break;
