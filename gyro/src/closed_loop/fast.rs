@@ -69,8 +69,13 @@
 //! how the communication steps cover the noise grid.
 //!
 //! # Cost
-//! A step is one 14×14 product (the columns of the sense pairs and `ψ` over their rows only),
-//! four-column corrections, the noise columns (with noise) and the bound, whose state part is
+//! A step computes the 16 rows of the state but the servo's high-pass and lock-in, which it
+//! holds (their derivatives are zero without the servo, the only case the fast path applies
+//! to: with `mode_matching = servo` the pilot varies within every interval and the steps take
+//! the exponential/adaptive path; each build checks that its operator holds them exactly). It
+//! is one product with the loop's 9 columns, the sense pairs' 4 columns over their 8 rows,
+//! `ψ` and the step integrals as unit columns (a state added to itself), nine correction
+//! columns, the rate's two, the noise columns (with noise) and the bound, whose state part is
 //! computed once per grid point. A build is ~170 right-hand-side evaluations (reference,
 //! Jacobian, corrections, bound constants, `linearize.rs`) and one `φ` computation on the
 //! block-triangular form (the sense pairs and `ψ` feed nothing back), ~18 µs; a key whose build
@@ -213,23 +218,97 @@ struct Bound {
     inv_wq: [f64; 4],
 }
 
-/// One cached operator.
+/// One cached operator, its vectors over the [`LIVE`] rows only (the [`HELD`] states
+/// keep their values: [`Slot::holds_lock_in`]).
 #[derive(Debug, Clone)]
 pub(super) struct Slot {
     key: Key,
     y_ref: [f64; N],
-    phi: Matrix<N>,
-    /// `P₁ f_r`.
-    c: [f64; N],
+    /// The columns of `Φ`.
+    phi: [Live; N],
+    /// `y_r + P₁ f_r`.
+    base: Live,
     /// `P₁ f_Ω`, `P₂ f_Ω`.
-    g0: [f64; N],
-    g1: [f64; N],
+    g0: Live,
+    g1: Live,
     /// `P₁ N` by columns.
-    gamma: [[f64; N]; NOISE_INPUTS],
-    /// The columns of `Φ` and `P₁ N` that only reach [`OUTPUT_ROWS`].
-    phi_out: [bool; N],
-    gamma_out: [bool; NOISE_INPUTS],
+    gamma: [Live; NOISE_INPUTS],
+    /// The second-order corrections (module docs): `v_θ`, then `m_ω[k]`, then `m_Ω[k]`.
+    corrections: [Live; 9],
+    /// What each column of `Φ` and `P₁ N` takes of a step.
+    phi_columns: Columns<N>,
+    gamma_columns: Columns<NOISE_INPUTS>,
     bound: Bound,
+}
+
+/// The [`LIVE`] rows of a vector, in state order.
+type Live = [f64; LIVE_LEN];
+
+/// The columns of a matrix by what a step takes of them: all live rows, the
+/// [`OUTPUT_ROWS`] only, or a unit column (`eₖ`: the state adds its own deviation); the
+/// columns of the [`HELD`] states not at all.
+#[derive(Debug, Clone, Copy)]
+struct Columns<const K: usize> {
+    full: [u8; K],
+    n_full: usize,
+    out: [u8; K],
+    n_out: usize,
+    unit: [u8; K],
+    n_unit: usize,
+}
+
+impl<const K: usize> Columns<K> {
+    /// Classify the columns `m` (`unit_ok`: whether column `k` may be a unit column, that
+    /// is, whether `m` is `Φ`).
+    fn new(m: &[[f64; N]; K], unit_ok: bool) -> Self {
+        let mut c = Columns {
+            full: [0; K],
+            n_full: 0,
+            out: [0; K],
+            n_out: 0,
+            unit: [0; K],
+            n_unit: 0,
+        };
+        for (k, col) in m.iter().enumerate() {
+            let unit = unit_ok && (0..N).all(|i| col[i] == if i == k { 1.0 } else { 0.0 });
+            if unit_ok && HELD.contains(&k) {
+                continue;
+            }
+            let (list, n) = if unit {
+                (&mut c.unit, &mut c.n_unit)
+            } else if output_only(col) {
+                (&mut c.out, &mut c.n_out)
+            } else {
+                (&mut c.full, &mut c.n_full)
+            };
+            list[*n] = k as u8;
+            *n += 1;
+        }
+        c
+    }
+}
+
+/// The live rows of `v`.
+fn live(v: &[f64; N]) -> Live {
+    std::array::from_fn(|r| v[LIVE_ROWS[r]])
+}
+
+/// `a += Σₖ m[k] x[k]` over the columns as `cols` classifies them (the unit columns by the
+/// caller, which holds the rows they land in).
+#[inline(always)]
+fn add_columns<const K: usize>(a: &mut Live, m: &[Live; K], x: &[f64; K], cols: &Columns<K>) {
+    for &k in &cols.full[..cols.n_full] {
+        let (c, v) = (&m[k as usize], x[k as usize]);
+        for r in 0..LIVE_LEN {
+            a[r] += c[r] * v;
+        }
+    }
+    for &k in &cols.out[..cols.n_out] {
+        let (c, v) = (&m[k as usize], x[k as usize]);
+        for r in OUTPUT_ROWS {
+            a[r] += c[r] * v;
+        }
+    }
 }
 
 /// The fast path of one gyro: its cached operators and counters.
@@ -461,13 +540,32 @@ impl FastPath {
     }
 }
 
-/// The rows of the sense pairs, `z`, `ψ`, the step integrals of the sense pair and the
-/// servo's lock-in: where the columns of the states and inputs that only reach the outputs
-/// (the sense filter, `ψ`, the integrals and the lock-in feed nothing back; the current noise
-/// and the bias enter the sense filter only) have all their nonzeros, exactly (the `φ`s of a
-/// block-triangular matrix are block-triangular). The lock-in rows are zero here: with the
-/// servo on the fast path does not apply.
-const OUTPUT_ROWS: std::ops::Range<usize> = idx::SENSE..idx::LOCKIN + 1;
+/// The rows of the sense pairs, `z`, `ψ` and the step integrals of the sense pair: where
+/// the columns of the states and inputs that only reach the outputs (the sense filter, `ψ`,
+/// the integrals and the lock-in feed nothing back; the current noise and the bias enter
+/// the sense filter only) have all their nonzeros but the [`HELD`] rows, exactly (the `φ`s
+/// of a block-triangular matrix are block-triangular). They precede [`HELD`], so they are
+/// the same rows of a [`Live`] vector.
+const OUTPUT_ROWS: std::ops::Range<usize> = idx::SENSE..idx::INT + 2;
+
+/// The servo's high-pass and lock-in states: their derivatives are zero without the servo
+/// (the only case the fast path applies to) and nothing else depends on them, so a step
+/// leaves them as they are and its products skip their rows and columns (checked at each
+/// build: [`Slot::holds_lock_in`]).
+const HELD: std::ops::Range<usize> = idx::HP..idx::LOCKIN + 1;
+
+/// The rows a step computes: all but [`HELD`].
+const LIVE_LEN: usize = N - 2;
+const LIVE_ROWS: [usize; LIVE_LEN] = {
+    let mut r = [0; LIVE_LEN];
+    let mut i = 0;
+    while i < LIVE_LEN {
+        r[i] = if i < idx::HP { i } else { i + 2 };
+        i += 1;
+    }
+    r
+};
+const _: () = assert!(idx::LOCKIN + 1 == idx::MECH && idx::INT + 2 == idx::HP);
 
 /// The states that feed nothing back: the sense pairs, `ψ`, the step integrals and the
 /// lock-in.
@@ -488,24 +586,6 @@ fn output_only(col: &[f64; N]) -> bool {
     (0..N)
         .filter(|i| !OUTPUT_ROWS.contains(i))
         .all(|i| col[i] == 0.0)
-}
-
-/// `y += Σₖ m[k] x[k]`, the columns marked `out` over [`OUTPUT_ROWS`] only (the same sums: the
-/// rows left out add zeros).
-#[inline(always)]
-fn add_columns<const K: usize>(y: &mut [f64; N], m: &[[f64; N]; K], x: &[f64; K], out: &[bool; K]) {
-    for k in 0..K {
-        let (c, v) = (&m[k], x[k]);
-        if out[k] {
-            for i in OUTPUT_ROWS {
-                y[i] += c[i] * v;
-            }
-        } else {
-            for i in 0..N {
-                y[i] += c[i] * v;
-            }
-        }
-    }
 }
 
 /// Whether a remainder bound is within [`ACCEPT`] (false for NaN).
@@ -574,21 +654,55 @@ impl Slot {
         let g1 = matvec(&d.p2, &f_rate);
         let gamma = std::array::from_fn(|j| matvec(&d.p1, &ncol[j]));
         let bound = Bound::new(&core, &y_r, omega_r, rate, w, cx.rtol, &d.p1)?;
-        let finite = d.phi.iter().flatten().all(|v| v.is_finite())
+        let finite = Self::holds_lock_in(&y_r, &d.phi, &[&c, &g0, &g1], &gamma, &bound)
+            && d.phi.iter().flatten().all(|v| v.is_finite())
             && [c, g0, g1].iter().flatten().all(|v| v.is_finite())
             && gamma.iter().flatten().all(|v| v.is_finite());
-        finite.then_some(Slot {
+        let base: [f64; N] = std::array::from_fn(|i| y_r[i] + c[i]);
+        let corrections = std::array::from_fn(|m| match m {
+            0 => live(&bound.v_theta),
+            1..=4 => live(&bound.m_omega[m - 1]),
+            _ => live(&bound.m_rate[m - 5]),
+        });
+        finite.then(|| Slot {
             key: *key,
             y_ref: y_r,
-            phi_out: std::array::from_fn(|k| output_only(&d.phi[k])),
-            gamma_out: std::array::from_fn(|k| output_only(&gamma[k])),
-            phi: d.phi,
-            c,
-            g0,
-            g1,
-            gamma,
+            phi_columns: Columns::new(&d.phi, true),
+            gamma_columns: Columns::new(&gamma, false),
+            phi: std::array::from_fn(|k| live(&d.phi[k])),
+            base: live(&base),
+            g0: live(&g0),
+            g1: live(&g1),
+            gamma: std::array::from_fn(|k| live(&gamma[k])),
+            corrections,
             bound,
         })
+    }
+
+    /// Whether the [`HELD`] states are held by the operator exactly (their rows of `Φ` those
+    /// of the identity and zero in every other vector, their columns zero outside their
+    /// rows), as the step takes them to be.
+    fn holds_lock_in(
+        y_r: &[f64; N],
+        phi: &Matrix<N>,
+        vectors: &[&[f64; N]],
+        gamma: &[[f64; N]; NOISE_INPUTS],
+        b: &Bound,
+    ) -> bool {
+        let columns = (0..N).all(|k| {
+            (0..N).all(|i| {
+                let held = HELD.contains(&i) || HELD.contains(&k);
+                !held || phi[k][i] == if i == k { 1.0 } else { 0.0 }
+            })
+        });
+        let mut rest = vectors
+            .iter()
+            .copied()
+            .chain(gamma)
+            .chain([y_r, &b.v_theta])
+            .chain(&b.m_omega)
+            .chain(&b.m_rate);
+        columns && rest.all(|v| HELD.clone().all(|i| v[i] == 0.0))
     }
 
     /// The exact step of the linearized system (module docs). The sense filter sees its input
@@ -610,34 +724,55 @@ impl Slot {
             rotate_sense(&mut y0, z.phase, 1.0);
         }
         let x: [f64; N] = std::array::from_fn(|i| y0[i] - self.y_ref[i]);
-        let mut y1 = [0.0; N];
-        add_columns(&mut y1, &self.phi, &x, &self.phi_out);
+        // y_r + P₁ f_r + Φ (y₀ − y_r) over the live rows.
+        let mut a = self.base;
+        add_columns(&mut a, &self.phi, &x, &self.phi_columns);
         // The second-order terms held at their start values: the phase detector's curvature
-        // and the NCO frequency offset times the mechanical deviation.
-        let b = &self.bound;
-        let dwx: [f64; 4] = std::array::from_fn(|k| start.dw * x[idx::MECH + k]);
-        let drx: [f64; 4] = std::array::from_fn(|k| start.dr * x[idx::MECH + k]);
-        for i in 0..N {
-            let mut v = b.v_theta[i] * start.e_theta;
-            for k in 0..4 {
-                v += b.m_omega[k][i] * dwx[k] + b.m_rate[k][i] * drx[k];
+        // and the NCO frequency offset and the rate times the mechanical deviation.
+        let xm = [
+            x[idx::MECH],
+            x[idx::MECH + 1],
+            x[idx::MECH + 2],
+            x[idx::MECH + 3],
+        ];
+        let (dw, dr) = (start.dw, start.dr);
+        let factors = [
+            start.e_theta,
+            dw * xm[0],
+            dw * xm[1],
+            dw * xm[2],
+            dw * xm[3],
+            dr * xm[0],
+            dr * xm[1],
+            dr * xm[2],
+            dr * xm[3],
+        ];
+        for (c, v) in self.corrections.iter().zip(factors) {
+            for r in 0..LIVE_LEN {
+                a[r] += c[r] * v;
             }
-            y1[i] += v;
         }
         let (d0, dd) = (rate0 - self.key.rate_ref, rate1 - rate0);
-        for i in 0..N {
-            y1[i] += self.c[i] + self.g0[i] * d0;
+        for r in 0..LIVE_LEN {
+            a[r] += self.g0[r] * d0;
         }
         if dd != 0.0 {
-            for i in 0..N {
-                y1[i] += self.g1[i] * dd;
+            for r in 0..LIVE_LEN {
+                a[r] += self.g1[r] * dd;
             }
         }
         if let Some(z) = noise {
-            add_columns(&mut y1, &self.gamma, &z.n, &self.gamma_out);
+            add_columns(&mut a, &self.gamma, &z.n, &self.gamma_columns);
         }
-        for i in 0..N {
-            y1[i] += self.y_ref[i];
+        // The unit columns (ψ, the step integrals: nothing in the interval depends on them)
+        // land in rows before HELD, whose live index is the state's.
+        for &k in &self.phi_columns.unit[..self.phi_columns.n_unit] {
+            let k = k as usize;
+            a[if k < idx::HP { k } else { k - 2 }] += x[k];
+        }
+        let mut y1 = y0;
+        for (r, &i) in LIVE_ROWS.iter().enumerate() {
+            y1[i] = a[r];
         }
         if let Some(z) = jitter {
             rotate_sense(&mut y1, z.phase, -1.0);

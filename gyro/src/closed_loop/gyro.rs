@@ -726,10 +726,11 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         if whole && self.fast_applies() {
-            let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-            if self.fast_interval(model, held, tau0, hs, &mut ye)? {
-                y[..ENVELOPE_DIM].copy_from_slice(&ye);
-                return Ok(());
+            // The envelope's states lead the carrier-sized buffer (always long enough).
+            if let Some((ye, _)) = y.split_first_chunk_mut::<ENVELOPE_DIM>() {
+                if self.fast_interval(model, held, tau0, hs, ye)? {
+                    return Ok(());
+                }
             }
         } else {
             self.fast.end_dwell();
