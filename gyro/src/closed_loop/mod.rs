@@ -87,6 +87,7 @@
 //!   fast path's linearization of it (steady state, Jacobian, derivatives).
 //! - `fast.rs`: the envelope fidelity's held-coefficient fast path and its operators.
 //! - `gyro.rs`: the [`Gyro`] itself — initialization, `advance`, segments, outputs.
+//!   Its unit tests that need private parts are in `gyro_tests.rs`.
 //! - `serialize.rs`: saving and restoring a [`Gyro`].
 //! - `work.rs`: the work budget of a step, what each kind of internal work is charged
 //!   ([`WORK_UNITS_PER_STEP`] units to an internal step).
