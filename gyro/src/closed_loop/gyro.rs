@@ -758,7 +758,9 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         let mut tau = tau0;
-        let per_eval = if model.d_inputs == Inputs::ZERO {
+        // The servo's pilot is formed at every evaluation, as ramping inputs are (and as
+        // the exponential substeps charge it).
+        let per_eval = if model.d_inputs == Inputs::ZERO && model.pilot.is_none() {
             1
         } else {
             RAMPED_EVALUATION
