@@ -3,7 +3,7 @@
 //! - `eigengyro analyze [--set name=value ...] [--json]`: the device figures (modal analysis,
 //!   calibration, scale factor, bandwidths, quadrature, TCF).
 //! - `eigengyro sweep --state {fabricated,eigenmode,tuned} --csv FILE`: the frequency
-//!   responses of the paper's Fig. 4.
+//!   responses of the paper's Fig. 4, normalized and as absolute S21 between 50 ohm ports.
 //! - `eigengyro crosscheck [--json]`: both fidelities on the cross-validation scenarios.
 //! - `eigengyro simulate --rate-csv FILE|--rate-deg-s X --duration T --step H --out FILE.csv`:
 //!   the closed loop on a rate input.
@@ -16,6 +16,11 @@
 //!   exact-LTI limit, set-up, FMI-layer overhead and memory per instance.
 //! - `eigengyro report [--out DIR] [--quick] [--seed N]`: the paper-reproduction report,
 //!   `DIR/index.html` with PNG figures and `DIR/figures.json`.
+//! - `eigengyro temperature [--from C] [--to C] [--points N] [--ramp MINUTES] [--json]`: the
+//!   device over a temperature range (paper Fig. 6); with `--ramp` the closed loop through a
+//!   temperature ramp with and without the mode-matching servo.
+//! - `eigengyro noise-budget [--temperature-flicker K] [--json]`: the closed-form ARW and
+//!   bias-instability contributions.
 //! - `eigengyro population SPEC --out DIR [--devices N] [--threads T] [--shard K/M] [--json]
 //!   [--sweep NAME=V1,...]` and `eigengyro population merge DIR... --out DIR`: Monte-Carlo
 //!   yield over fabrication variation (`devices.csv`, `summary.json`, histograms).
@@ -60,6 +65,14 @@ enum Command {
     /// DIR/figures.json. The full report runs two simulated hours in parallel (release build
     /// recommended); --quick shortens every run (tolerances then not claimed).
     Report(commands::report::Args),
+    /// Print the device over a temperature range (paper Fig. 6): each mode's frequency and
+    /// Q, the split, the drive insertion loss, and the TCF, split and Q variations.
+    Temperature(commands::temperature::Args),
+    /// Print the closed-form noise budget: ARW (Brownian, sense amplifier) and bias-instability
+    /// (NCO phase noise on the residual quadrature, temperature drift, excess flicker)
+    /// contributions with the parameter values they used.
+    #[command(name = "noise-budget")]
+    NoiseBudget(commands::budget::Args),
     /// Monte-Carlo yield over fabrication variation: draw each device from a TOML spec,
     /// calibrate it as the interface would (eigenmode or conventional operation), compute
     /// every analyze figure (and, with noise_seconds > 0, ARW and bias instability from a
@@ -82,6 +95,8 @@ fn main() -> ExitCode {
         Command::Run(a) => commands::run::run(&a),
         Command::Demo(a) => commands::demo::run(&a),
         Command::Report(a) => commands::report::run(&a),
+        Command::Temperature(a) => commands::temperature::run(&a),
+        Command::NoiseBudget(a) => commands::budget::run(&a),
         Command::Population(a) => commands::population::run(&a),
         Command::Bench(a) => commands::bench::run(&a),
     };

@@ -53,8 +53,9 @@
 //! `pll_locked` when `|θ| < 0.1 rad` and the drive amplitude `|I_d + jQ_d|` exceeds half of
 //! its calibrated steady value.
 
-use crate::calibrate::Resolution;
+use crate::calibrate::{quantize, Resolution};
 use crate::contract::Electronic;
+use crate::device::Setting;
 use crate::error::{GyroError, Rule};
 
 /// Electronics parameters (DESIGN.md section 7 names).
@@ -70,14 +71,27 @@ pub struct Electronics {
     pub start_locked: bool,
     /// Apply the closed-form eigenmode coefficients and tuning gain at initialization.
     pub auto_align: bool,
-    /// Step of the eigenmode coefficients (0 = exact).
+    /// Step of the eigenmode coefficients (0 = exact). Default
+    /// [`DEFAULT_ALPHA_RESOLUTION`], fitted to the paper's quadrature reduction.
     pub alpha_resolution: f64,
-    /// Step of the applied tuning gain (0 = exact).
+    /// Step of the applied tuning gain (0 = exact). Default
+    /// [`DEFAULT_TUNING_GAIN_RESOLUTION`], a stated level.
     pub tuning_gain_resolution: f64,
     /// Largest `|tuning gain|` the interface can apply (at most the `tuning_gain` input's
     /// range, [`TUNING_GAIN_MAX`](crate::contract::TUNING_GAIN_MAX)).
     pub tuning_gain_limit: f64,
 }
+
+/// Default `alpha_resolution`, **fitted**: 1/200, the step at which the default device's
+/// quadrature reduction (RMS over the quantization cell, [`analysis`](crate::analysis)) is
+/// 35.7 dB, the paper's "~35 dB" — the resolution of the paper's potentiometers is not
+/// given, this is what its figure implies. Finer steps give more (6 dB per halving).
+pub const DEFAULT_ALPHA_RESOLUTION: f64 = Electronic::AlphaResolution.start();
+
+/// Default `tuning_gain_resolution`, a **stated level**: a 28-bit signed coefficient over
+/// the ±0.5 range of the `tuning_gain` input, `2⁻²⁷` ≈ 7.5e-9, which leaves at most
+/// `2⁻²⁸` ≈ 0.002 ppm of split (`Δf/f = Δg/2`). The paper's FPGA word length is not given.
+pub const DEFAULT_TUNING_GAIN_RESOLUTION: f64 = Electronic::TuningGainResolution.start();
 
 impl Default for Electronics {
     /// The start values of the contract table.
@@ -149,6 +163,21 @@ impl Electronics {
         Ok(())
     }
 
+    /// The setting the interface applies at initialization: the calibrated one with
+    /// `auto_align`, else the `requested` coefficients and gain on their grids (the gain
+    /// within its limit).
+    pub fn applied_setting(&self, calibrated: Setting, requested: Setting) -> Setting {
+        if self.auto_align {
+            calibrated
+        } else {
+            Setting {
+                alpha_in: quantize(requested.alpha_in, self.alpha_resolution),
+                alpha_out: quantize(requested.alpha_out, self.alpha_resolution),
+                tuning_gain: self.resolution().tuning_gain(requested.tuning_gain),
+            }
+        }
+    }
+
     /// What the interface can apply: coefficient step, tuning-gain step and range.
     pub fn resolution(&self) -> Resolution {
         Resolution::new(
@@ -194,8 +223,18 @@ pub(crate) mod idx {
     pub const Z: usize = 8;
     /// NCO phase deviation `ψ` within the step (rad).
     pub const PSI: usize = 9;
+    /// Integrals over the current communication step of the filtered sense channel,
+    /// `∫ I_s dτ` at `INT`, `∫ Q_s dτ` at `INT + 1` (reset at every communication point):
+    /// the exact step means of the rate and quadrature estimates.
+    pub const INT: usize = 10;
+    /// The mode-matching servo's lock-in (zero derivatives without the servo): the low-pass
+    /// part of the in-phase sense current (the high-pass input is `I_s` minus it), and the
+    /// integral over the current communication step of the demodulated high-pass signal.
+    pub const HP: usize = 12;
+    /// See [`HP`].
+    pub const LOCKIN: usize = 13;
     /// First mechanical state.
-    pub const MECH: usize = 10;
+    pub const MECH: usize = 14;
 }
 
 /// The electronics constants inside one step.
@@ -223,7 +262,7 @@ impl Loop {
     }
 
     /// Electronics derivatives for the demodulator inputs `u = [I_d, Q_d, I_s, Q_s]`
-    /// (before filtering), writing filter, PI and phase derivatives; `θ` is that of `y`
+    /// (before filtering), writing filter, PI, phase and step-integral derivatives; `θ` is that of `y`
     /// ([`theta`](Self::theta)), computed once by the caller. The phase derivative is
     /// `ψ' = ω − ω_c = K_p θ + z`, formed without `ω_c`.
     #[inline(always)]
@@ -244,6 +283,9 @@ impl Loop {
         let (gain, offset) = ([self.gains.ki, self.gains.kp], [0.0, y[idx::Z]]);
         let zpsi: [f64; 2] = std::array::from_fn(|c| gain[c] * theta + offset[c]);
         dydt[idx::Z..idx::Z + 2].copy_from_slice(&zpsi);
+        // The step integrals of the filtered sense pair.
+        dydt[idx::INT] = y[idx::SENSE];
+        dydt[idx::INT + 1] = y[idx::SENSE + 1];
     }
 
     /// Rotate a sense phasor by `e^{−jφ_s}`.

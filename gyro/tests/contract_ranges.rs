@@ -10,7 +10,7 @@
 use gyro::closed_loop::Gyro;
 use gyro::config::Config;
 use gyro::contract::{Kind, Output, CONTRACT};
-use gyro::error::GyroError;
+use gyro::error::{GyroError, Rule};
 
 /// Initialize at `config` and take one step of `h`: the outputs and calibration must be
 /// finite throughout.
@@ -53,6 +53,18 @@ fn every_bound_initializes_with_finite_outputs_or_breaks_a_named_rule() {
                 .unwrap_or_else(|err| panic!("{} = {bound} refused: {err}", e.name));
             match run(&c, 1e-4) {
                 Ok(()) => ran += 1,
+                // The tuning loop closed through the pickoff feedthrough is a rule between
+                // the gain and C_fp that every parameter scaling k_ref/η_d² = ω Q R_m can
+                // break: named by the two it is between.
+                Err(
+                    err @ GyroError::Inconsistent {
+                        rule: Rule::FeedbackLoopStable,
+                        ..
+                    },
+                ) => {
+                    assert!(err.to_string().contains("feedthrough_pickoff"), "{err}");
+                    refused.push(format!("{} = {bound} (feedback loop)", e.name));
+                }
                 Err(err @ (GyroError::Inconsistent { .. } | GyroError::NoDriveAtStart { .. })) => {
                     assert!(err.to_string().contains(e.name), "{err}");
                     refused.push(format!("{} = {bound}", e.name));
@@ -62,10 +74,17 @@ fn every_bound_initializes_with_finite_outputs_or_breaks_a_named_rule() {
         }
     }
     // The rules refuse a few bounds only: f0 at its minimum with the default cutoff, the
-    // cutoff at its maximum with the default f0, no drive at initialization.
+    // cutoff at its maximum with the default f0, no drive at initialization, and a 1 GΩ
+    // motional resistance with the default 10 fF pickoff feedthrough (k_ref/η_d² = ω Q R_m
+    // makes the feedback loop's return difference negative).
     assert_eq!(
         refused,
-        ["drive_voltage = 0", "f0 = 1000", "lpf_cutoff_hz = 1000000"],
+        [
+            "drive_voltage = 0",
+            "f0 = 1000",
+            "motional_resistance = 1000000000 (feedback loop)",
+            "lpf_cutoff_hz = 1000000"
+        ],
         "{ran} ran"
     );
 }

@@ -17,13 +17,19 @@ fn default_gyro() -> Gyroscope {
     Gyroscope::new(DeviceParams::default()).unwrap()
 }
 
+/// The paper's ideal simulated device (equal Q, no temperature curves but the mean TCF, no
+/// port couplings): the closed forms of one mechanism at a time hold on it to rounding.
+fn ideal_gyro() -> Gyroscope {
+    Gyroscope::new(DeviceParams::ideal()).unwrap()
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
 #[test]
-fn default_device_reproduces_the_paper_figures() {
-    let g = default_gyro();
+fn ideal_device_reproduces_the_paper_figures_to_rounding() {
+    let g = ideal_gyro();
     let c = Conditions::default();
     let f = analyze(&g, &c).unwrap();
     // Closed form 2 A_g Q V_d (η_s/η_d)/(ω₀ R_m) = 1.62 nA/(deg/s); the simulated value
@@ -36,15 +42,17 @@ fn default_device_reproduces_the_paper_figures() {
         f.scale_factor_na_per_dps
     );
     assert!(rel(f.scale_factor_na_per_dps, 1.62) < 0.02);
-    // f₀/2Q = 250 Hz and f₀/Q = 500 Hz for a single mode; the mode-matched pair behaves as
+    // f/2Q and f/Q of the sense and drive modes (c_i = m ω_i/Q: equal Q, so the damping
+    // follows each mode's frequency, ±53.5 ppm from f₀); the mode-matched pair behaves as
     // one mode to the accuracy of the bisection (relative 1e-8).
+    let fs = f.eigenfrequencies_hz[1];
     assert!(
-        rel(f.bandwidth_hz, 250.0) < 0.03 && rel(f.bandwidth_hz, 250.0) < 1e-6,
+        rel(f.bandwidth_hz, 250.0) < 0.03 && rel(f.bandwidth_hz, fs / (2.0 * 6300.0)) < 1e-6,
         "{}",
         f.bandwidth_hz
     );
     assert!(
-        rel(f.mechanical_bandwidth_hz, 500.0) < 1e-6,
+        rel(f.mechanical_bandwidth_hz, f.eigenfrequencies_hz[0] / 6300.0) < 1e-6,
         "{}",
         f.mechanical_bandwidth_hz
     );
@@ -77,6 +85,72 @@ fn default_device_reproduces_the_paper_figures() {
     let w0 = 2.0 * PI * 3.15e6;
     assert!(rel(w[0], w0 * (1.0 - rho).sqrt()) < 1e-14);
     assert!(rel(w[1], w0 * (1.0 + rho).sqrt()) < 1e-14);
+}
+
+/// The default device (Fig. 6's Q difference, the stated feedthrough) within the bands of
+/// DESIGN.md section 6, each against the closed form of its mechanism.
+#[test]
+fn default_device_reproduces_the_paper_figures() {
+    let g = default_gyro();
+    let c = Conditions::default();
+    let f = analyze(&g, &c).unwrap();
+    let p = g.params();
+    let d = p.derived(T_REF);
+    // The sense mode's Q sets the scale factor: 2 A_g Q_s V_d (η_s/η_d)/(ω_s R_m); the
+    // tuning loop's return through C_fp scales drive and readout by 1/(1 − ε) each
+    // (|ε| ≈ 3e-4), the feedthrough adds nothing in phase to first order.
+    let closed = scale_factor_closed_form(&g, &c) * NA_PER_DPS;
+    assert!(
+        rel(f.scale_factor_na_per_dps, closed) < 2e-3,
+        "{} vs {closed}",
+        f.scale_factor_na_per_dps
+    );
+    assert!(
+        rel(f.scale_factor_na_per_dps, 1.62) < 0.02,
+        "{}",
+        f.scale_factor_na_per_dps
+    );
+    // Bandwidths: f/2Q_s and f/Q_d.
+    let bw = 3.15e6 / (2.0 * d.q_modes[1]);
+    assert!(
+        rel(f.bandwidth_hz, bw) < 2e-3 && rel(f.bandwidth_hz, 250.0) < 0.03,
+        "{}",
+        f.bandwidth_hz
+    );
+    let mbw = 3.15e6 / d.q_modes[0];
+    assert!(
+        rel(f.mechanical_bandwidth_hz, mbw) < 2e-3,
+        "{}",
+        f.mechanical_bandwidth_hz
+    );
+    assert!(rel(f.mechanical_bandwidth_hz, 500.0) < 0.03);
+    // R_m read through the closed tuning loop: (1 − ε)² of the parameter.
+    assert!(
+        rel(f.motional_resistance_ohm, 1082.0) < 2e-3,
+        "{}",
+        f.motional_resistance_ohm
+    );
+    assert!(rel(f.tcf_ppm_per_k, -12.0) < 1e-3, "{}", f.tcf_ppm_per_k);
+    // The feedthrough's zero-rate output is in quadrature: ω C_fs V_d over the scale factor.
+    let zq = 2.0 * PI * 3.15e6 * p.feedthrough_sense * c.drive_voltage
+        / (f.scale_factor_na_per_dps / NA_PER_DPS);
+    assert!(
+        rel(f.quadrature_error_dps, zq.to_degrees()) < 0.02,
+        "{} vs {}",
+        f.quadrature_error_dps,
+        zq.to_degrees()
+    );
+    // In phase: the feedthrough of the tuning feedback's voltage k_fb w, in quadrature with
+    // the drive voltage, |V_fb/V_d| = |g| k_ref / (η_d² ω R_m) (≈ 1.3 at the matching gain).
+    let model = g.model(T_REF).unwrap();
+    let gain = model.effective_tuning_gain(f.tuning_gain_for_match).abs();
+    let ratio = gain * model.k_ref() / (d.eta_d * d.eta_d * 2.0 * PI * 3.15e6 * 1082.0);
+    assert!(
+        rel((f.in_phase_error_dps / f.quadrature_error_dps).abs(), ratio) < 0.02,
+        "{} / {} vs {ratio}",
+        f.in_phase_error_dps,
+        f.quadrature_error_dps
+    );
 }
 
 #[test]
@@ -129,12 +203,13 @@ fn zero_rate_output_is_smallest_at_the_closed_form_alpha() {
 
 #[test]
 fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
+    // On the ideal device (equal Q, no feedthrough) the closed form is one mechanism's.
     let c = Conditions::default();
     for (psi, cross) in [(0.0, 100.0), (0.0, -40.0), (10.0, 100.0), (25.0, 60.0)] {
         let p = DeviceParams {
             misalignment_deg: psi,
             cross_damping_ppm: cross,
-            ..Default::default()
+            ..DeviceParams::ideal()
         };
         let g = Gyroscope::new(p).unwrap();
         let f = analyze(&g, &c).unwrap();
@@ -162,7 +237,7 @@ fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
         let g = Gyroscope::new(DeviceParams {
             misalignment_deg: psi,
             q_mismatch_ppm: 200.0,
-            ..Default::default()
+            ..DeviceParams::ideal()
         })
         .unwrap();
         let f = analyze(&g, &c).unwrap();
@@ -177,7 +252,8 @@ fn cross_damping_leaves_the_in_phase_error_of_the_closed_form() {
 
 #[test]
 fn fig4_states_show_what_the_paper_shows() {
-    let g = default_gyro();
+    // The ideal device: its drive port is the modal sum exactly (no C_fp, equal Q).
+    let g = ideal_gyro();
     let model = g.model(T_REF).unwrap();
     let cal = calibrate(&model).unwrap();
     let f0 = 3.15e6;
@@ -195,7 +271,7 @@ fn fig4_states_show_what_the_paper_shows() {
     let w1 = modes.omega().unwrap()[0];
     let single = |f: f64| {
         let w = 2.0 * PI * f;
-        let den = faer::c64::new(p.effective_mass * (w1 * w1 - w * w), w * d.c);
+        let den = faer::c64::new(p.effective_mass * (w1 * w1 - w * w), w * d.c_modes[0]);
         (faer::c64::new(0.0, w * d.eta_d * d.eta_d) / den).norm()
     };
     for q in &eig {
@@ -203,22 +279,23 @@ fn fig4_states_show_what_the_paper_shows() {
         assert!(rel(q.drive.norm(), single(q.f_hz)) < 1e-9, "f = {}", q.f_hz);
     }
     // As fabricated (u = e_a, modes at ψ = 10° and 100°) the drive port is the modal sum
-    // cos²ψ Y₁ + sin²ψ Y₂ exactly (M = m I, C = c I): the sense mode shows in the drive
+    // cos²ψ Y₁ + sin²ψ Y₂ exactly (M = m I, C diagonal in the modal frame): the sense mode shows in the drive
     // response with weight sin²ψ ≈ 3 %.
     let w2 = modes.omega().unwrap()[1];
-    let mode = |wi: f64, f: f64| {
+    let mode = |wi: f64, ci: f64, f: f64| {
         let w = 2.0 * PI * f;
-        let den = faer::c64::new(p.effective_mass * (wi * wi - w * w), w * d.c);
+        let den = faer::c64::new(p.effective_mass * (wi * wi - w * w), w * ci);
         faer::c64::new(0.0, w * d.eta_d * d.eta_d) / den
     };
     let (sn, cs) = 10f64.to_radians().sin_cos();
     for q in &fab {
-        let y = mode(w1, q.f_hz) * (cs * cs) + mode(w2, q.f_hz) * (sn * sn);
+        let y =
+            mode(w1, d.c_modes[0], q.f_hz) * (cs * cs) + mode(w2, d.c_modes[1], q.f_hz) * (sn * sn);
         assert!((q.drive - y).norm() < 1e-9 * y.norm(), "f = {}", q.f_hz);
     }
     let f2 = w2 / (2.0 * PI);
-    let y2 = mode(w2, f2).norm() * sn * sn;
-    assert!(y2 > 0.04 * mode(w1, f2).norm() * cs * cs);
+    let y2 = mode(w2, d.c_modes[1], f2).norm() * sn * sn;
+    assert!(y2 > 0.04 * mode(w1, d.c_modes[0], f2).norm() * cs * cs);
     let max_sense =
         |pts: &[gyro::analysis::SweepPoint]| pts.iter().map(|p| p.sense.norm()).fold(0.0, f64::max);
     assert!(max_sense(&eig) < 1e-6 * max_sense(&fab));
@@ -247,7 +324,8 @@ fn fig4_states_show_what_the_paper_shows() {
 
 #[test]
 fn tuning_moves_only_the_aligned_mode_and_by_the_predicted_amount() {
-    let g = default_gyro();
+    // The ideal device: the applied gain is the one that acts (no C_fp).
+    let g = ideal_gyro();
     let model = g.model(T_REF).unwrap();
     let cal = calibrate(&model).unwrap();
     let modes = Modes::new(model.mass(), model.stiffness()).unwrap();
@@ -301,4 +379,146 @@ fn quantized_calibration_rejects_bad_resolution() {
     let model = default_gyro().model(T_REF).unwrap();
     assert!(calibrate_quantized(&model, -1.0).is_err());
     assert!(calibrate_quantized(&model, f64::NAN).is_err());
+}
+
+/// The quadrature reduction at a resolution is the RMS over the quantization cell: at the
+/// default 1/200 the paper's ~35 dB (32..38), monotone in the resolution (6 dB per halving
+/// to within the cell rule's O(r) terms), and the floating-point limit for exact
+/// coefficients.
+#[test]
+fn quadrature_reduction_is_monotone_in_the_resolution() {
+    let g = default_gyro();
+    let qr = |r: f64| {
+        analyze(
+            &g,
+            &Conditions {
+                alpha_resolution: r,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .quadrature_reduction_db
+    };
+    let default = qr(gyro::electronics::DEFAULT_ALPHA_RESOLUTION);
+    assert!((32.0..=38.0).contains(&default), "{default}");
+    let steps = [0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125];
+    let curve: Vec<f64> = steps.iter().map(|&r| qr(r)).collect();
+    for w in curve.windows(2) {
+        // Halving the step: E|Z|² ∝ r², +6.02 dB.
+        assert!((w[1] - w[0] - 6.02).abs() < 0.5, "{curve:?}");
+    }
+    assert!(qr(0.0) > 200.0);
+}
+
+/// The `paper_measured` preset: the drive transmission at resonance within 1.5 dB of the
+/// paper's −23 dB and the scale factor 1.57 ± 2 %; the `preset` parameter of the table
+/// writes and reads it back.
+#[test]
+fn measured_preset_shows_the_measured_figures() {
+    use gyro::params::Preset;
+    let p = DeviceParams::preset(Preset::PaperMeasured);
+    let f = analyze(&Gyroscope::new(p).unwrap(), &Conditions::default()).unwrap();
+    assert!(
+        (f.drive_s21_peak_db + 23.0).abs() < 1.5,
+        "{}",
+        f.drive_s21_peak_db
+    );
+    assert!(
+        rel(f.scale_factor_na_per_dps, 1.57) < 0.02,
+        "{}",
+        f.scale_factor_na_per_dps
+    );
+    // The simulated preset: the 50 ohm formula for 1082 ohm, -21.5 dB.
+    let s = analyze(&default_gyro(), &Conditions::default()).unwrap();
+    assert!(
+        (s.drive_s21_peak_db + 21.5).abs() < 0.1,
+        "{}",
+        s.drive_s21_peak_db
+    );
+    let mut c = gyro::Config::default();
+    c.apply_assignment("preset=paper_measured").unwrap();
+    assert_eq!(c.gyro.device, p);
+    assert_eq!(c.get("preset").unwrap(), 1.0);
+}
+
+/// Each figure the report labels `predicted` moves when its inputs move, as the physics
+/// says (the report's values come from these analyses or from closed-loop runs of the same
+/// model): the scale factor with the drive voltage (linear system: exactly), the rate and
+/// mechanical bandwidths with Q (1/Q), the Brownian noise-equivalent rate with R_m (√R_m),
+/// the split after tuning with the coefficient grid, the drive S21 peak with R_m
+/// (2 Z0/(2 Z0 + R_m)).
+#[test]
+fn predicted_figures_move_with_their_inputs() {
+    let base = analyze(&default_gyro(), &Conditions::default()).unwrap();
+    let v2 = analyze(
+        &default_gyro(),
+        &Conditions {
+            drive_voltage: 0.18,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        rel(
+            v2.scale_factor_na_per_dps,
+            2.0 * base.scale_factor_na_per_dps
+        ) < 1e-9
+    );
+    assert!(rel(v2.kinetic_energy, 4.0 * base.kinetic_energy) < 1e-9);
+    let q2 = analyze(
+        &Gyroscope::new(DeviceParams {
+            quality_factor: 12600.0,
+            ..DeviceParams::default()
+        })
+        .unwrap(),
+        &Conditions::default(),
+    )
+    .unwrap();
+    assert!(
+        rel(q2.bandwidth_hz, 0.5 * base.bandwidth_hz) < 2e-3,
+        "{}",
+        q2.bandwidth_hz
+    );
+    assert!(
+        rel(
+            q2.mechanical_bandwidth_hz,
+            0.5 * base.mechanical_bandwidth_hz
+        ) < 2e-3
+    );
+    let budget = |p: DeviceParams| {
+        let c = gyro::GyroConfig {
+            device: p,
+            ..Default::default()
+        };
+        gyro::budget::noise_budget(&c, &gyro::Inputs::default(), 0.0).unwrap()
+    };
+    let r2 = DeviceParams {
+        motional_resistance: 2164.0,
+        ..DeviceParams::default()
+    };
+    let (b1, b2) = (budget(DeviceParams::default()), budget(r2));
+    let ratio = b2.used.brownian_ner_dph_rthz / b1.used.brownian_ner_dph_rthz;
+    assert!((ratio - 2f64.sqrt()).abs() < 2e-3, "{ratio}");
+    let coarse = analyze(
+        &default_gyro(),
+        &Conditions {
+            alpha_resolution: 0.02,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let fine = analyze(
+        &default_gyro(),
+        &Conditions {
+            alpha_resolution: 0.005,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(coarse.split_after_tuning_ppm > 10.0 * fine.split_after_tuning_ppm);
+    let s21 = |r: f64| 20.0 * (100.0 / (100.0 + r)).log10();
+    let m = analyze(&Gyroscope::new(r2).unwrap(), &Conditions::default()).unwrap();
+    assert!(
+        (m.drive_s21_peak_db - base.drive_s21_peak_db - (s21(2164.0) - s21(1082.0))).abs() < 0.05
+    );
 }

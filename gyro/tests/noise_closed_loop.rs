@@ -197,14 +197,25 @@ fn phase_noise_converts_quadrature_into_flicker() {
         let expect = quad.abs() * phase.expected_allan_variance(m).sqrt();
         check(&format!("phase noise at τ = {tau} s"), sim, expect, edf);
     }
-    // Aligned (auto_align): no quadrature, nothing to convert.
+    // Aligned (auto_align): only the feedthrough's quadrature (~1 deg/s against ~2000)
+    // is left to convert, in the same proportion.
     let mut aligned = gyro(cfg);
+    let quad_aligned = aligned.outputs().quadrature_estimate;
+    assert!(
+        quad_aligned.abs() < 1e-2 * quad.abs(),
+        "{quad_aligned} vs {quad}"
+    );
     let rate = averaged_rate(&mut aligned, 2.0);
     let pts = adev_points(&rate, &[20, 80], PowerLawNoise::FlickerRate);
-    for (tau, sim, _) in pts {
+    for (tau, sim, edf) in pts {
         let m = (tau / hf).round() as u64;
-        let misaligned_level = quad.abs() * phase.expected_allan_variance(m).sqrt();
-        assert!(sim < 1e-6 * misaligned_level, "τ = {tau}: {sim:e}");
+        let expect = quad_aligned.abs() * phase.expected_allan_variance(m).sqrt();
+        check(
+            &format!("aligned phase noise at τ = {tau} s"),
+            sim,
+            expect,
+            edf,
+        );
     }
 }
 
@@ -378,4 +389,33 @@ fn carrier_and_envelope_see_the_same_noise() {
         // (crosscheck); on a noise part of ~0.1 rad/s that is ~2e-4 of it: allow 1e-3.
         assert!(err < 1e-3 * scale, "channel {k}: {err:e} vs {scale:e}");
     }
+}
+
+/// `rate_estimate_mean` is the exact mean of the filtered rate over the step: one 1 ms step
+/// gives the average of the ten 0.1 ms step means of a twin on the same noise grid (the
+/// integrals are additive), to the integration tolerance; the point sample differs from it
+/// by the filter band's content.
+#[test]
+fn step_mean_is_the_exact_mean_over_the_step() {
+    let cfg = GyroConfig {
+        noise: all_on(7),
+        ..GyroConfig::default()
+    };
+    let mut coarse = Gyro::new(cfg.clone(), Inputs::default()).unwrap();
+    let mut fine = Gyro::new(cfg, Inputs::default()).unwrap();
+    let (mut max_err, mut max_point) = (0.0f64, 0.0f64);
+    for _ in 0..50 {
+        coarse.advance(1e-3).unwrap();
+        let mut acc = 0.0;
+        for _ in 0..10 {
+            fine.advance(1e-4).unwrap();
+            acc += fine.outputs().rate_estimate_mean / 10.0;
+        }
+        let o = coarse.outputs();
+        max_err = max_err.max((o.rate_estimate_mean - acc).abs());
+        max_point = max_point.max((o.rate_estimate - o.rate_estimate_mean).abs());
+    }
+    // rtol 1e-8 of the 1 rad/s full scale per substep, over 10 substeps.
+    assert!(max_err < 1e-7, "mean vs fine means: {max_err:e} rad/s");
+    assert!(max_point > 100.0 * max_err, "{max_point:e} vs {max_err:e}");
 }

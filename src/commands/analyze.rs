@@ -29,7 +29,7 @@ pub fn run(a: &Args) -> CmdResult {
         }
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        let rows: [(&str, String); 15] = [
+        let rows: [(&str, String); 19] = [
             (
                 "eigenfrequencies",
                 format!(
@@ -54,7 +54,26 @@ pub fn run(a: &Args) -> CmdResult {
             ),
             (
                 "quadrature reduction",
-                format!("{:.1} dB", f.quadrature_reduction_db),
+                format!(
+                    "{:.1} dB (RMS over the alpha_resolution cell; exact {:.1} dB)",
+                    f.quadrature_reduction_db, f.quadrature_reduction_exact_db
+                ),
+            ),
+            (
+                "quadrature error",
+                format!("{:.4e} deg/s", f.quadrature_error_dps),
+            ),
+            (
+                "drive S21 peak (50 ohm)",
+                format!("{:.2} dB", f.drive_s21_peak_db),
+            ),
+            (
+                "kinetic energy (time avg)",
+                format!("{:.4} nJ", f.kinetic_energy * 1e9),
+            ),
+            (
+                "quadrature red. (applied)",
+                format!("{:.1} dB", f.quadrature_reduction_applied_db),
             ),
             (
                 "scale factor (matched)",

@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod budget;
 pub mod canvas;
 pub mod crosscheck;
 pub mod demo;
@@ -11,6 +12,7 @@ pub mod report;
 pub mod run;
 pub mod simulate;
 pub mod sweep;
+pub mod temperature;
 
 use gyro::Config;
 

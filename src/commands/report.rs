@@ -67,6 +67,12 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
     let fig4 = figures::fig4(plan.sweep_points, figures::FIG4_RESOLUTION)?;
     let zro = figures::zro()?;
     let thermal = figures::thermal()?;
+    let reduction_curve = figures::reduction_curve()?;
+    eprintln!(
+        "report: −40 → +85 °C ramps over {} s with the servo off and on",
+        plan.ramp_s
+    );
+    let ramps = figures::ramps(plan.ramp_s)?;
     eprintln!("report: scale-factor line and the Fig. 5b rate sequence");
     let sf_line = figures::scale_factor_line()?;
     let rate_sweep = figures::rate_sweep()?;
@@ -153,6 +159,8 @@ fn compute(plan: Plan) -> Result<Results, ReportError> {
         fig4,
         zro,
         thermal,
+        ramps,
+        reduction_curve,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -222,8 +230,52 @@ pub fn figures_json(r: &Results, rows: &[Row], wall_s: f64) -> Value {
     );
     m.insert(
         "tcf_fit_minus40_to_100C_ppm_per_K".into(),
-        json!(r.thermal.tcf_fit_ppm_per_k),
+        json!(r.thermal.summary.tcf_ppm_per_k),
     );
+    let th = &r.thermal;
+    m.insert(
+        "temperature".into(),
+        json!({
+            "temperature_c": th.celsius,
+            "f_drive_hz": th.modes_hz.iter().map(|f| f[0]).collect::<Vec<_>>(),
+            "f_sense_hz": th.modes_hz.iter().map(|f| f[1]).collect::<Vec<_>>(),
+            "split_ppm": th.split_ppm,
+            "q_drive": th.q.iter().map(|q| q[0]).collect::<Vec<_>>(),
+            "q_sense": th.q.iter().map(|q| q[1]).collect::<Vec<_>>(),
+            "insertion_loss_db": th.insertion_loss_db,
+            "tcf_ppm_per_K": th.summary.tcf_ppm_per_k,
+            "split_ppm_variation": th.summary.split_ppm_variation,
+            "q_variation_pct": th.summary.q_variation_pct,
+            "q_difference_pct_max": th.summary.q_difference_pct_max,
+            "paper": {"tcf_ppm_per_K": -12.0, "split_ppm_variation": 6.0, "q_variation_pct": 2.2,
+                      "q_difference_pct_max": 3.2, "insertion_loss_variation_pct": 0.6},
+        }),
+    );
+    let ramp = |x: &gyro::temperature::Ramp| {
+        json!({
+            "split_ppm_max": x.split_ppm_max,
+            "bias_drift_dph": x.bias_drift_dph,
+            "scale_factor_drift_pct": x.scale_factor_drift_pct,
+            "time_s": x.samples.iter().map(|s| s.time).collect::<Vec<_>>(),
+            "split_ppm": x.samples.iter().map(|s| s.split_ppm).collect::<Vec<_>>(),
+        })
+    };
+    m.insert(
+        "temperature_ramp".into(),
+        json!({"duration_s": r.ramps.duration_s, "from_c": -40.0, "to_c": 85.0,
+               "servo_off": ramp(&r.ramps.off), "servo_on": ramp(&r.ramps.on)}),
+    );
+    m.insert(
+        "quadrature_reduction_vs_alpha_resolution".into(),
+        Value::Array(
+            r.reduction_curve
+                .iter()
+                .map(|(res, db)| json!({"alpha_resolution": res, "quadrature_reduction_db": db}))
+                .collect(),
+        ),
+    );
+    m.insert("drive_s21_peak_db".into(), json!(d.drive_s21_peak_db));
+    m.insert("kinetic_energy_nJ".into(), json!(d.kinetic_energy * 1e9));
     m.insert(
         "time_response_rms_error_dps".into(),
         json!(r.response.rms_error_dps),
@@ -256,6 +308,7 @@ pub fn figures_json(r: &Results, rows: &[Row], wall_s: f64) -> Value {
                 .map(|row| {
                     json!({
                         "key": row.key, "figure": row.figure, "paper": row.paper,
+                        "kind": row.kind.name(), "source": row.source,
                         "model": row.model, "unit": row.unit,
                         "tolerance": row.tolerance.describe(), "holds": row.holds(),
                         "quick": row.quick, "how": row.how,

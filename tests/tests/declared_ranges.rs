@@ -78,13 +78,20 @@ const RELEASED_INTEGER: [&str; 2] = ["fidelity", "seed"];
 fn eigengyro_declares_the_contract_table() {
     let fmu = open("EigenGyro");
     let md = fmu.description();
-    // The contract's entries, then the FMI layer's own: the work budget of a step.
-    let own: Vec<&str> = md.model_variables[CONTRACT.len()..]
+    // The contract's first entries (up to tuning_gain_limit), the FMI layer's own (the work
+    // budget of a step), then the contract's entries appended after it: no value
+    // reference moves.
+    let budget = CONTRACT
         .iter()
-        .map(|v| v.name.as_str())
-        .collect();
-    assert_eq!(own, ["max_internal_steps"]);
-    for (e, v) in CONTRACT.iter().zip(&md.model_variables) {
+        .position(|e| e.name == "tuning_gain_limit")
+        .unwrap()
+        + 1;
+    assert_eq!(md.model_variables[budget].name, "max_internal_steps");
+    assert_eq!(md.model_variables.len(), CONTRACT.len() + 1);
+    let contract_vars = md.model_variables[..budget]
+        .iter()
+        .chain(&md.model_variables[budget + 1..]);
+    for (e, v) in CONTRACT.iter().zip(contract_vars) {
         assert_eq!(v.name, e.name, "the description's order is the table's");
         let causality = match e.causality {
             Causality::Input => FmiCausality::Input,

@@ -566,6 +566,26 @@ fn crafted_serialized_states_are_refused_with_the_field_named() {
     let (s, msg) = deserialize(&target, &b);
     assert_eq!(s, FMI2_ERROR, "NaN rate derivative accepted");
     assert!(msg.contains("derivative"), "{msg}");
+    // A state of the gyro's earlier model versions (6: main's before the second wave was
+    // merged, 7: the second wave's before main's fast path and work units were), correctly
+    // sealed: refused, naming both versions.
+    let good = serialize(&before);
+    let glen = u32::from_le_bytes(good[12..16].try_into().unwrap()) as usize;
+    let at = 16 + glen;
+    let current = u32::from_le_bytes(good[at..at + 4].try_into().unwrap());
+    assert_eq!(current, 8);
+    for old in [6u32, 7] {
+        let mut b = good.clone();
+        b[at..at + 4].copy_from_slice(&old.to_le_bytes());
+        reseal(&mut b);
+        let (s, msg) = deserialize(&target, &b);
+        assert_eq!(s, FMI2_ERROR, "model state version {old} accepted");
+        assert!(
+            msg.contains(&format!("model state version {old}, expected 8")),
+            "{msg}"
+        );
+        assert_eq!(target.raw_call(|f| f.reset), FMI2_OK);
+    }
 }
 
 /// An input extrapolated by its derivative past its declared range (found by the fuzz

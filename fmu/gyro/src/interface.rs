@@ -49,6 +49,14 @@ static UNITS: &[UnitDef] = &[
         offset: 0.0,
         display_units: &[],
     },
+    UnitDef::si("F", [-1, -2, 4, 2, 0, 0, 0, 0]),
+    UnitDef {
+        name: "ppm/K2",
+        exponents: [0, 0, 0, 0, -2, 0, 0, 0],
+        factor: 1e-6,
+        offset: 0.0,
+        display_units: &[],
+    },
     UnitDef {
         name: "ppm/K",
         exponents: [0, 0, 0, 0, -1, 0, 0, 0],
@@ -107,8 +115,12 @@ generator state is part of the FMU state. Sample <code>rate_estimate</code> at 0
 for Allan deviations: coarser point samples alias the 1 kHz filter band.</p>";
 
 impl FmuModel for EigenGyro {
-    /// 5: the staged inputs and parameters are saved in the contract table's order.
-    const STATE_VERSION: u32 = 6;
+    /// 5: the staged inputs and parameters are saved in the contract table's order; 7: the
+    /// second wave's parameters among them; 8: the gyro's state in its format 6 (the second
+    /// wave's device and servo with the fast path's run of eligible intervals) and
+    /// `max_internal_steps` a work budget in units of work (the versions 6 and 7 of the
+    /// branches merged here held other payloads and are refused).
+    const STATE_VERSION: u32 = 8;
 
     fn tolerance_range() -> (f64, f64) {
         (RTOL_RANGE.min, RTOL_RANGE.max)

@@ -75,6 +75,10 @@ impl EigenGyro {
             o.i_sense_quadrature,
             o.drive_frequency,
             o.frequency_split,
+            o.rate_estimate_mean,
+            o.servo_state,
+            o.servo_tuning_gain,
+            o.servo_error,
         ]
         .iter()
         .all(|x| x.is_finite())
@@ -245,6 +249,10 @@ mod tests {
             drive_frequency: f64::NAN,
             frequency_split: f64::NAN,
             pll_locked: false,
+            rate_estimate_mean: f64::NAN,
+            servo_state: f64::NAN,
+            servo_tuning_gain: f64::NAN,
+            servo_error: f64::NAN,
         };
         m.outputs.set(nan);
         m.outputs_fresh.set(true);
@@ -256,7 +264,7 @@ mod tests {
         let fine = Outputs::default();
         m.outputs.set(fine);
         assert!(m.outputs_finite());
-        let fields: [fn(&mut Outputs) -> &mut f64; 9] = [
+        let fields: [fn(&mut Outputs) -> &mut f64; 13] = [
             |o| &mut o.rate_estimate,
             |o| &mut o.quadrature_estimate,
             |o| &mut o.i_drive,
@@ -266,6 +274,10 @@ mod tests {
             |o| &mut o.i_sense_quadrature,
             |o| &mut o.drive_frequency,
             |o| &mut o.frequency_split,
+            |o| &mut o.rate_estimate_mean,
+            |o| &mut o.servo_state,
+            |o| &mut o.servo_tuning_gain,
+            |o| &mut o.servo_error,
         ];
         for field in fields {
             let mut o = fine;

@@ -16,6 +16,7 @@ use fmu::types::Variability as FmiVariability;
 use fmu::{EnumItem, EnumType, ModelError, Variable};
 use gyro::contract::{
     Calculated, Entry, Enumeration, Input, Kind, Output, Slot, Variability, CONTRACT, FIDELITY,
+    MODE_MATCHING, PRESET,
 };
 
 use crate::model::{EigenGyro, DEFAULT_MAX_INTERNAL_STEPS};
@@ -23,16 +24,17 @@ use crate::model::{EigenGyro, DEFAULT_MAX_INTERNAL_STEPS};
 /// Shorthand for the table entries.
 type V = Variable<EigenGyro>;
 
-/// The table of the listed positions (every position of [`CONTRACT`], in order), then
-/// the FMU's own variables.
+/// The table of the listed positions of [`CONTRACT`], the FMU's own variable, then the
+/// positions appended to the contract after it (so that no value reference moves).
 macro_rules! table {
-    ($($k:literal)*; $($own:expr),*) => {
-        [$(variable::<$k>()),* $(, $own)*]
+    ($($k:literal)*; $own:expr; $($k2:literal)*) => {
+        [$(variable::<$k>()),*, $own, $(variable::<$k2>()),*]
     };
 }
-/// The FMU variables: one per contract entry (the length is checked at compile time),
-/// then the one the FMI layer adds, the work budget of a step (not a parameter of the
-/// gyro: of the FMI call).
+/// The FMU variables: the contract's entries up to `tuning_gain_limit` (the length is
+/// checked at compile time), the one the FMI layer adds, the work budget of a step (not a
+/// parameter of the gyro: of the FMI call), then the contract's entries appended after it
+/// (the second wave's), so every variable keeps its value reference.
 pub static VARIABLES: [V; CONTRACT.len() + 1] = table!(
     0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32
     33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48;
@@ -44,16 +46,27 @@ pub static VARIABLES: [V; CONTRACT.len() + 1] = table!(
         },
         DEFAULT_MAX_INTERNAL_STEPS,
         "work budget of one fmi2DoStep, in internal steps: one internal step is the work of 12 right-hand-side evaluations (an attempted adaptive integrator step); the rest of the work is charged its measured multiple of an evaluation (an exponential substep about 5/12, a noise-grid segment 2/12, an operator build 28 evaluations plus 10 per matrix product of its phi functions, 14 + 3 per doubling). A step that needs more returns fmi2Discard with the state rolled back to its start (fmi2LastSuccessfulTime = the step's start): the same step stops at the same point on any machine, and the default keeps a call under about 0.2 s on a 2020s x86-64 core"
-    )
+    );
+    49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66
 );
 
 /// The enumeration types of the contract, as the FMU declares them.
-pub static ENUM_TYPES: &[&EnumType] = &[&FIDELITY_TYPE];
+pub static ENUM_TYPES: &[&EnumType] = &[&FIDELITY_TYPE, &PRESET_TYPE, &MODE_MATCHING_TYPE];
 
 /// `Fidelity`, from [`FIDELITY`].
 static FIDELITY_TYPE: EnumType = enum_type(&FIDELITY, &FIDELITY_ITEMS);
 
 static FIDELITY_ITEMS: [EnumItem; FIDELITY.items.len()] = enum_items(&FIDELITY);
+
+/// `Preset`, from [`PRESET`].
+static PRESET_TYPE: EnumType = enum_type(&PRESET, &PRESET_ITEMS);
+
+static PRESET_ITEMS: [EnumItem; PRESET.items.len()] = enum_items(&PRESET);
+
+/// `ModeMatching`, from [`MODE_MATCHING`].
+static MODE_MATCHING_TYPE: EnumType = enum_type(&MODE_MATCHING, &MODE_MATCHING_ITEMS);
+
+static MODE_MATCHING_ITEMS: [EnumItem; MODE_MATCHING.items.len()] = enum_items(&MODE_MATCHING);
 
 /// The FMU type of a contract enumeration.
 const fn enum_type(e: &'static Enumeration, items: &'static [EnumItem]) -> EnumType {
@@ -86,14 +99,18 @@ const fn enum_items<const N: usize>(e: &'static Enumeration) -> [EnumItem; N] {
     items
 }
 
-/// The FMU type of the enumeration `e` (only [`FIDELITY`] exists; another fails to
-/// compile until it has its type here).
+/// The FMU type of the enumeration `e` (one of [`FIDELITY`], [`PRESET`],
+/// [`MODE_MATCHING`]; another fails to compile until it has its type here).
 const fn declared_type(e: &'static Enumeration) -> &'static EnumType {
-    assert!(
-        same_str(e.name, FIDELITY.name),
-        "a contract enumeration without an FMU type"
-    );
-    &FIDELITY_TYPE
+    if same_str(e.name, FIDELITY.name) {
+        &FIDELITY_TYPE
+    } else if same_str(e.name, PRESET.name) {
+        &PRESET_TYPE
+    } else if same_str(e.name, MODE_MATCHING.name) {
+        &MODE_MATCHING_TYPE
+    } else {
+        panic!("a contract enumeration without an FMU type")
+    }
 }
 
 const fn same_str(a: &str, b: &str) -> bool {

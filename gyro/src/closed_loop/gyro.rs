@@ -7,20 +7,21 @@
 use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
 use super::model::{
-    dot_c, envelope_velocity, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, StepModel, C,
+    envelope_velocity, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C,
     CARRIER_DIM, ENVELOPE_DIM,
 };
 use super::work::{
     Work, CALL, FAST_BUILD, FAST_INTERVAL, PRODUCT, RAMPED_EVALUATION, SEGMENT, WORK_UNITS_PER_STEP,
 };
-use crate::analysis::{Conditions, OperatingPoint};
-use crate::calibrate::{calibrate_for, quantize};
-use crate::device::{Gyroscope, Setting};
+use crate::analysis::OperatingPoint;
+use crate::calibrate::calibrate_for;
+use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
 use crate::electronics::{idx, nco_phase_wrap, nco_sin_cos, Electronics, Loop, PllGains};
 use crate::error::{GyroError, Rule};
 use crate::noise_model::{force_factor, Held, NoiseBank};
 use crate::params::DeviceParams;
+use crate::servo::ServoDesign;
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, OdeError, OdeSystem, Options, StepMemory, Tolerance};
 use solver::subnormal::FlushSubnormals;
@@ -55,6 +56,13 @@ pub struct Calibrated {
     pub gains: PllGains,
     /// Steady pickoff amplitude at initialization (A).
     pub drive_amplitude: f64,
+    /// In-phase sense current at zero rate at initialization (A): the interface's bias
+    /// trim, subtracted from the rate estimate (the zero-rate output of the feedthrough and
+    /// of the coefficient grid, as calibrated at start; what it does afterwards, e.g. with
+    /// temperature, stays in the estimate).
+    pub bias_current: f64,
+    /// The mode-matching servo's constants (`None` with the servo off).
+    pub servo: Option<ServoDesign>,
 }
 
 /// The closed-loop gyroscope: parameters, state, and both fidelities.
@@ -67,6 +75,12 @@ pub struct Gyro {
     pub(super) d_inputs: Inputs,
     pub(super) time: f64,
     pub(super) phase_anchor: f64,
+    /// Mean filtered sense currents `(I_s, Q_s)` over the last communication step (A); at
+    /// time 0 the initial values.
+    pub(super) step_mean: [f64; 2],
+    /// The servo: its correction `δg` to the tuning gain, its last lock-in output (A), and
+    /// the pilot phase at the current time in `[0, 2π)` (all 0 with the servo off).
+    pub(super) servo: ServoState,
     pub(super) state: [f64; CARRIER_DIM],
     pub(super) integrator: Dop853,
     pub(super) propagator: ExponentialEuler<ENVELOPE_DIM>,
@@ -83,6 +97,14 @@ pub struct Gyro {
     pub(super) fast: FastPath,
     /// The electronics constants of a step (derived from the configuration and calibration).
     pub(super) electronics: Loop,
+}
+
+/// The servo's state between steps (see [`Gyro`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(super) struct ServoState {
+    pub(super) gain: f64,
+    pub(super) error: f64,
+    pub(super) phase: f64,
 }
 
 /// The noise generator and a copy of it for rolling back a failed step. Boxed, so a step
@@ -116,6 +138,23 @@ fn brownian_damping(device: &DeviceParams) -> GyroError {
     }
 }
 
+/// The tuning loop closed through the pickoff feedthrough must keep a positive return
+/// difference `1 − C_fp g k_ref / η_d²` ([`DeviceModel::feedthrough`](crate::device::DeviceModel::feedthrough)).
+fn check_feedback_loop(eq: &Eq2, s: &Setting, cfp: f64) -> Result<(), GyroError> {
+    let one_minus = 1.0 - cfp * s.tuning_gain * eq.k_ref / (eq.eta_d * eq.eta_d);
+    if one_minus > 0.0 && one_minus.is_finite() {
+        Ok(())
+    } else {
+        Err(GyroError::Inconsistent {
+            name: "tuning_gain",
+            value: s.tuning_gain,
+            other: "feedthrough_pickoff",
+            other_value: cfp,
+            rule: Rule::FeedbackLoopStable,
+        })
+    }
+}
+
 /// Device matrices (and the Brownian force factor) at one temperature and setting.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct MechCache {
@@ -133,6 +172,7 @@ impl Gyro {
         let gyro = Gyroscope::new(config.device)?;
         config.electronics.validate(config.device.f0)?;
         config.noise.validate()?;
+        config.servo.validate()?;
         GyroError::check_range("rtol", config.rtol, RTOL_RANGE)?;
         inputs.validate()?;
         if inputs.drive_voltage <= 0.0 {
@@ -143,24 +183,9 @@ impl Gyro {
         let el = config.electronics;
         let model = gyro.model(inputs.temperature)?;
         let cal = calibrate_for(&model, &el.resolution())?;
-        let setting = if el.auto_align {
-            cal.setting
-        } else {
-            Setting {
-                alpha_in: quantize(inputs.alpha_in, el.alpha_resolution),
-                alpha_out: quantize(inputs.alpha_out, el.alpha_resolution),
-                tuning_gain: inputs.tuning_gain,
-            }
-        };
+        let setting = el.applied_setting(cal.setting, inputs.requested_setting());
         let op = OperatingPoint::new(&model, setting, &cal)?;
-        let cond = Conditions {
-            drive_voltage: inputs.drive_voltage,
-            temperature: inputs.temperature,
-            sense_phase_deg: el.sense_phase_deg,
-            alpha_resolution: el.alpha_resolution,
-            tuning_gain_resolution: el.tuning_gain_resolution,
-            tuning_gain_limit: el.tuning_gain_limit,
-        };
+        let cond = inputs.conditions(&el);
         let scale_factor = op.scale_factor(&cond)?;
         if !(scale_factor.is_finite() && scale_factor != 0.0) {
             return Err(GyroError::NoScaleFactor {
@@ -172,6 +197,25 @@ impl Gyro {
         let tau = 2.0 * p.quality_factor / omega_center;
         let gains = PllGains::design(el.pll_bandwidth_hz, tau);
         let drive_amplitude = op.pickoff.norm() * inputs.drive_voltage;
+        let bias_current = op.zero_rate_output(&cond).0;
+        let servo = if config.servo.active() {
+            if config.fidelity != Fidelity::Envelope {
+                return Err(GyroError::ServoNeedsEnvelope);
+            }
+            let q_sense = p.derived(inputs.temperature).q_modes[cal.sense_mode];
+            Some(crate::servo::design(
+                &model,
+                &cal,
+                setting,
+                &config.servo,
+                inputs.drive_voltage,
+                el.sense_phase_deg,
+                el.lpf_cutoff_hz,
+                q_sense,
+            )?)
+        } else {
+            None
+        };
         let cal_out = Calibrated {
             setting,
             scale_factor,
@@ -179,6 +223,8 @@ impl Gyro {
             omega_center,
             gains,
             drive_amplitude,
+            bias_current,
+            servo,
         };
 
         // Steady operating point (also the scale of every state for the tolerances).
@@ -205,6 +251,7 @@ impl Gyro {
             state[idx::DRIVE + 1] = dphasor.1;
             state[idx::SENSE] = sr;
             state[idx::SENSE + 1] = si;
+            state[idx::HP] = sr;
             state[idx::Z] = w - omega_center;
             match config.fidelity {
                 Fidelity::Envelope => {
@@ -237,7 +284,7 @@ impl Gyro {
         let wf = TAU * el.lpf_cutoff_hz;
         let rtol = config.rtol;
         // In the order of `idx`: the drive pair and its derivatives, the sense pair and its
-        // derivatives, the PI integrator, the NCO phase.
+        // derivatives, the PI integrator, the NCO phase, the step integrals.
         let mut scales = vec![
             ids,
             ids,
@@ -249,6 +296,12 @@ impl Gyro {
             wf * iss,
             TAU,
             1.0,
+            // The step integrals of the sense pair: a full-scale current over a substep.
+            iss * ENVELOPE_SUBSTEP_MAX,
+            iss * ENVELOPE_SUBSTEP_MAX,
+            // The servo's high-pass state and lock-in integral.
+            iss,
+            iss * ENVELOPE_SUBSTEP_MAX,
         ];
         match config.fidelity {
             Fidelity::Envelope => scales.extend([xs; 4]),
@@ -279,6 +332,7 @@ impl Gyro {
             ("pll kp", cal_out.gains.kp),
             ("pll ki", cal_out.gains.ki),
             ("drive_amplitude", cal_out.drive_amplitude),
+            ("bias_current", cal_out.bias_current),
         ];
         let states = state.iter().map(|&x| ("initial state", x));
         let tolerances = scales.iter().map(|&x| ("state scale", x));
@@ -306,6 +360,8 @@ impl Gyro {
             d_inputs: Inputs::ZERO,
             time: 0.0,
             phase_anchor: 0.0,
+            step_mean: [state[idx::SENSE], state[idx::SENSE + 1]],
+            servo: ServoState::default(),
             state,
             integrator,
             propagator,
@@ -393,15 +449,17 @@ impl Gyro {
     }
 
     fn setting_for(&self, u: &Inputs) -> Setting {
-        if self.config.electronics.auto_align {
-            self.cal.setting
-        } else {
-            let r = self.config.electronics.alpha_resolution;
-            Setting {
-                alpha_in: quantize(u.alpha_in, r),
-                alpha_out: quantize(u.alpha_out, r),
-                tuning_gain: u.tuning_gain,
-            }
+        let el = &self.config.electronics;
+        let base = el.applied_setting(self.cal.setting, u.requested_setting());
+        if self.cal.servo.is_none() {
+            return base;
+        }
+        // The servo's correction on top, the sum on the interface's grid.
+        Setting {
+            tuning_gain: el
+                .resolution()
+                .tuning_gain(base.tuning_gain + self.servo.gain),
+            ..base
         }
     }
 
@@ -427,8 +485,12 @@ impl Gyro {
             }
         }
         let eq = self.gyro.eq2(u.temperature)?;
-        let theta = self.gyro.params().electrode_pair_angle_deg;
-        let mech = Mech::new(&eq, theta, &setting);
+        let p = self.gyro.params();
+        let theta = p.electrode_pair_angle_deg;
+        let feedthrough = (p.feedthrough_pickoff, p.feedthrough_sense);
+        check_feedback_loop(&eq, &setting, p.feedthrough_pickoff)?;
+        let pilot = self.cal.servo.map_or(0.0, |d| d.amplitude);
+        let mech = Mech::new(&eq, theta, &setting, pilot, feedthrough);
         let force_l = match self.bank() {
             Some(b) if b.config().brownian => force_factor(&eq.c, u.temperature, b.sample_period())
                 .ok_or_else(|| brownian_damping(&self.config.device))?,
@@ -489,6 +551,17 @@ impl Gyro {
             d_inputs: self.d_inputs,
             phase_anchor: self.phase_anchor,
             theta_deg: theta,
+            pilot: self.cal.servo.map(|d| PilotStep {
+                amplitude: d.amplitude,
+                omega: d.omega_p,
+                phase0: self.servo.phase,
+                ref_phase: d.ref_phase,
+                omega_hp: d.omega_hp,
+            }),
+            feedthrough: (
+                self.gyro.params().feedthrough_pickoff,
+                self.gyro.params().feedthrough_sense,
+            ),
             force_l,
             noise: NoiseTerms::default(),
         })
@@ -553,6 +626,24 @@ impl Gyro {
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
         self.phase_anchor = nco_phase_wrap(phi);
         y[idx::PSI] = 0.0;
+        // The step means of the filtered sense pair; the integrals restart at 0.
+        self.step_mean = [y[idx::INT] / h, y[idx::INT + 1] / h];
+        y[idx::INT] = 0.0;
+        y[idx::INT + 1] = 0.0;
+        if let Some(d) = self.cal.servo {
+            // The servo's integrator on the step's lock-in mean (servo module docs), kept
+            // within the tuning-gain input range.
+            let e = y[idx::LOCKIN] / h;
+            let (lo, hi) = (Input::TuningGain.range().min, Input::TuningGain.range().max);
+            let base = self.setting_for(&self.inputs).tuning_gain - self.servo.gain;
+            let gain = (self.servo.gain - d.gain * e * h).clamp(lo - base, hi - base);
+            self.servo = ServoState {
+                gain,
+                error: e,
+                phase: (self.servo.phase + d.omega_p * h).rem_euclid(TAU),
+            };
+            y[idx::LOCKIN] = 0.0;
+        }
         self.state = y;
         self.time += h;
         if self.d_inputs != Inputs::ZERO {
@@ -635,10 +726,11 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         if whole && self.fast_applies() {
-            let mut ye: [f64; ENVELOPE_DIM] = std::array::from_fn(|i| y[i]);
-            if self.fast_interval(model, held, tau0, hs, &mut ye)? {
-                y[..ENVELOPE_DIM].copy_from_slice(&ye);
-                return Ok(());
+            // The envelope's states lead the carrier-sized buffer (always long enough).
+            if let Some((ye, _)) = y.split_first_chunk_mut::<ENVELOPE_DIM>() {
+                if self.fast_interval(model, held, tau0, hs, ye)? {
+                    return Ok(());
+                }
             }
         } else {
             self.fast.end_dwell();
@@ -666,7 +758,9 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         let mut tau = tau0;
-        let per_eval = if model.d_inputs == Inputs::ZERO {
+        // The servo's pilot is formed at every evaluation, as ramping inputs are (and as
+        // the exponential substeps charge it).
+        let per_eval = if model.d_inputs == Inputs::ZERO && model.pilot.is_none() {
             1
         } else {
             RAMPED_EVALUATION
@@ -739,7 +833,8 @@ impl Gyro {
     /// Whether the fast path applies to this step at all: the envelope fidelity, exponential
     /// propagation on (not the adaptive reference), the fast path on, nothing but the rate
     /// varying within the step (device matrices and drive voltage held), and the rate slow
-    /// enough to stay with one operator for many steps.
+    /// enough to stay with one operator for many steps; not with the mode-matching servo,
+    /// whose pilot varies within the interval (its steps take the exponential/adaptive path).
     fn fast_applies(&self) -> bool {
         let d = &self.d_inputs;
         let aligned = self.config.electronics.auto_align;
@@ -749,6 +844,7 @@ impl Gyro {
         self.config.fidelity == Fidelity::Envelope
             && self.exponential
             && self.fast.enabled
+            && self.cal.servo.is_none()
             && held
             && FastPath::rate_is_slow(d.rate)
     }
@@ -829,7 +925,7 @@ impl Gyro {
         saved: &mut Option<Operator<ENVELOPE_DIM>>,
     ) -> Result<(), GyroError> {
         let amp_min = 0.5 * self.cal.drive_amplitude;
-        let time_varying = sys.m.d_inputs != Inputs::ZERO;
+        let time_varying = sys.m.d_inputs != Inputs::ZERO || sys.m.pilot.is_some();
         let locked = Loop::theta(y).abs() < 0.1 && y[idx::DRIVE].hypot(y[idx::DRIVE + 1]) > amp_min;
         let keep = |op: &Operator<ENVELOPE_DIM>| {
             saved.get_or_insert_with(|| op.clone());
@@ -882,12 +978,16 @@ impl Gyro {
         let amp = (id_i * id_i + id_q * id_q).sqrt();
         let theta = Loop::theta(y);
         let mut out = Outputs {
-            rate_estimate: is_i / sf,
+            rate_estimate: (is_i - self.cal.bias_current) / sf,
             quadrature_estimate: is_q / sf,
+            rate_estimate_mean: (self.step_mean[0] - self.cal.bias_current) / sf,
             i_drive_amplitude: amp,
             i_sense_inphase: is_i,
             i_sense_quadrature: is_q,
             pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
+            servo_state: self.servo.gain,
+            servo_tuning_gain: self.applied().tuning_gain,
+            servo_error: self.servo.error / sf,
             ..Outputs::default()
         };
         let owned;
@@ -914,18 +1014,28 @@ impl Gyro {
         out.frequency_split = cache.split_hz;
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force);
+                let pc = self.cal.servo.map_or(0.0, |_| self.servo.phase.cos());
+                let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force, pc);
                 let (s, c) = nco_sin_cos(self.phase_anchor);
                 let rot = C::new(c, s);
-                out.i_drive = (dot_c(mech.cd, vel) * rot).re;
-                out.i_sense = ((dot_c(mech.cs, vel) + noise.current) * rot).re;
+                let vd = (self.inputs.drive_voltage, self.d_inputs.drive_voltage);
+                let (id, is) = mech.envelope_currents(vel, omega, vd.0, vd.1);
+                out.i_drive = (id * rot).re;
+                out.i_sense = ((is + noise.current) * rot).re;
             }
             Fidelity::Carrier => {
                 let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
                 let (sp, cp) = nco_sin_cos(self.phase_anchor);
                 let n = noise.current;
-                out.i_drive = mech.cd[0] * v[0] + mech.cd[1] * v[1];
-                out.i_sense = mech.cs[0] * v[0] + mech.cs[1] * v[1] + (n.re * cp - n.im * sp);
+                // The drive pair's voltage rate and the currents with their feedthrough, as
+                // in the carrier right-hand side.
+                let dv = self.d_inputs.drive_voltage * cp - self.inputs.drive_voltage * omega * sp;
+                let id = (mech.cd[0] * v[0] + mech.cd[1] * v[1] + mech.cfp * dv) * mech.loop_gain;
+                out.i_drive = id;
+                out.i_sense = mech.cs[0] * v[0]
+                    + mech.cs[1] * v[1]
+                    + mech.cfs * (dv + mech.k_fb * id)
+                    + (n.re * cp - n.im * sp);
             }
         }
         out
@@ -943,55 +1053,5 @@ impl Gyro {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use solver::ode::OdeSystem;
-
-    /// The carrier right-hand side with the coefficients held over the segment (and the
-    /// noise products skipped when there is no noise) is the general path, which forms the
-    /// coefficients afresh at each `τ` from the interpolated inputs, to the bit: with zero
-    /// input derivatives both evaluate the same expressions.
-    #[test]
-    fn carrier_rhs_held_path_is_the_general_path() {
-        let cfg = GyroConfig {
-            fidelity: Fidelity::Carrier,
-            ..GyroConfig::default()
-        };
-        let inputs = Inputs {
-            rate: 0.3,
-            ..Inputs::default()
-        };
-        let g = Gyro::new(cfg, inputs).expect("gyro");
-        let quiet = g.step_model().expect("step model");
-        let noisy = StepModel {
-            noise: NoiseTerms {
-                force: [C::new(3e-12, -2e-12), C::new(1e-12, 4e-12)],
-                current: C::new(2e-12, -1e-12),
-                bias_current: 5e-13,
-            },
-            ..quiet
-        };
-        let mut x: u64 = 0x2545_f491_4f6c_dd1d; // xorshift64, fixed seed
-        let mut unit = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        for (m, with_noise) in [(quiet, false), (noisy, true)] {
-            let held = CarrierLoopOde::new(m);
-            assert!(held.held.is_some());
-            assert_eq!(held.noisy, with_noise);
-            let general = CarrierLoopOde { held: None, ..held };
-            for k in 0..200 {
-                let tau = k as f64 * 5e-6;
-                let y: [f64; CARRIER_DIM] =
-                    std::array::from_fn(|i| g.state[i] * (1.0 + 1e-3 * unit()) + 1e-9 * unit());
-                let (mut a, mut b) = ([0.0; CARRIER_DIM], [0.0; CARRIER_DIM]);
-                held.rhs(tau, &y, &mut a);
-                general.rhs(tau, &y, &mut b);
-                assert_eq!(a, b, "noise {with_noise}, tau {tau}");
-            }
-        }
-    }
-}
+#[path = "gyro_tests.rs"]
+mod tests;

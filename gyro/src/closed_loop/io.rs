@@ -3,12 +3,15 @@
 //! contract table) and the outputs ([`Outputs`]), with their typed accessors by the
 //! contract's keys ([`Input`], [`Output`], [`Numeric`]).
 
+use crate::analysis::Conditions;
 pub use crate::contract::Input;
 use crate::contract::{range_of, Numeric, Output, Slot, FIDELITY};
+use crate::device::Setting;
 use crate::electronics::Electronics;
 use crate::error::{Expected, GyroError, Range};
 use crate::noise_model::NoiseConfig;
-use crate::params::DeviceParams;
+use crate::params::{DeviceParams, Preset};
+use crate::servo::{ModeMatching, ServoConfig};
 
 /// Which model of the resonator the closed loop integrates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -83,6 +86,8 @@ pub struct GyroConfig {
     pub rtol: f64,
     /// Noise sources ([`noise_model`](crate::noise_model); off by default).
     pub noise: NoiseConfig,
+    /// The mode-matching servo ([`servo`](crate::servo); off by default).
+    pub servo: ServoConfig,
 }
 
 impl Default for GyroConfig {
@@ -94,6 +99,7 @@ impl Default for GyroConfig {
             fidelity: Fidelity::Envelope,
             rtol: 0.0,
             noise: NoiseConfig::default(),
+            servo: ServoConfig::default(),
         };
         for f in Numeric::ALL {
             c.set(f, f.start());
@@ -103,11 +109,17 @@ impl Default for GyroConfig {
 }
 
 impl GyroConfig {
-    /// The value of one numerics parameter (the fidelity as its item index).
+    /// The value of one numerics parameter (an enumeration as its item index; the preset
+    /// the one whose values the device carries).
     pub fn get(&self, f: Numeric) -> f64 {
         match f {
             Numeric::Fidelity => f64::from(self.fidelity.index()),
             Numeric::Rtol => self.rtol,
+            Numeric::Preset => f64::from(self.device.preset_of().index()),
+            Numeric::ModeMatching => f64::from(self.servo.mode.index()),
+            Numeric::ServoPilotHz => self.servo.pilot_hz,
+            Numeric::ServoPilotAmplitude => self.servo.pilot_amplitude,
+            Numeric::ServoBandwidthHz => self.servo.bandwidth_hz,
         }
     }
 
@@ -123,6 +135,16 @@ impl GyroConfig {
                 }
             }
             Numeric::Rtol => self.rtol = v,
+            Numeric::Preset => {
+                let p = Preset::from_index(v as u8).unwrap_or_default();
+                self.device = self.device.with_preset(p);
+            }
+            Numeric::ModeMatching => {
+                self.servo.mode = ModeMatching::from_index(v as u8).unwrap_or_default()
+            }
+            Numeric::ServoPilotHz => self.servo.pilot_hz = v,
+            Numeric::ServoPilotAmplitude => self.servo.pilot_amplitude = v,
+            Numeric::ServoBandwidthHz => self.servo.bandwidth_hz = v,
         }
     }
 }
@@ -156,6 +178,27 @@ impl Default for Inputs {
 }
 
 impl Inputs {
+    /// The coefficients and tuning gain these inputs ask for (before the interface's grids).
+    pub fn requested_setting(&self) -> Setting {
+        Setting {
+            alpha_in: self.alpha_in,
+            alpha_out: self.alpha_out,
+            tuning_gain: self.tuning_gain,
+        }
+    }
+
+    /// The analysis conditions of these inputs with the electronics `el`.
+    pub fn conditions(&self, el: &Electronics) -> Conditions {
+        Conditions {
+            drive_voltage: self.drive_voltage,
+            temperature: self.temperature,
+            sense_phase_deg: el.sense_phase_deg,
+            alpha_resolution: el.alpha_resolution,
+            tuning_gain_resolution: el.tuning_gain_resolution,
+            tuning_gain_limit: el.tuning_gain_limit,
+        }
+    }
+
     /// Every field 0: no input derivatives (what a set input leaves for its derivative).
     pub const ZERO: Inputs = Inputs {
         rate: 0.0,
@@ -240,6 +283,11 @@ pub struct Outputs {
     pub rate_estimate: f64,
     /// Quadrature in rate units `Q_s / SF` (rad/s).
     pub quadrature_estimate: f64,
+    /// Mean of [`rate_estimate`](Self::rate_estimate) over the last communication step
+    /// (rad/s; at time 0 its initial value): the exact integral of the filtered in-phase
+    /// channel over the step, so an importer sampling once per step does not alias the
+    /// filter's band into its samples.
+    pub rate_estimate_mean: f64,
     /// Instantaneous pickoff current (A).
     pub i_drive: f64,
     /// Instantaneous sense current (A).
@@ -256,6 +304,15 @@ pub struct Outputs {
     pub frequency_split: f64,
     /// Drive loop locked.
     pub pll_locked: bool,
+    /// The mode-matching servo's state: the correction `δg` it adds to the calibrated (or
+    /// input) tuning gain (0 with the servo off).
+    pub servo_state: f64,
+    /// The tuning gain in use (calibrated or input, plus the servo's correction, on the
+    /// tuning-gain grid).
+    pub servo_tuning_gain: f64,
+    /// The servo's lock-in output over the last step in rate units (rad/s; 0 when off):
+    /// proportional to the drive–sense detuning.
+    pub servo_error: f64,
 }
 
 impl Outputs {
@@ -273,6 +330,10 @@ impl Outputs {
             Output::DriveFrequency => self.drive_frequency,
             Output::FrequencySplit => self.frequency_split,
             Output::PllLocked => f64::from(u8::from(self.pll_locked)),
+            Output::RateEstimateMean => self.rate_estimate_mean,
+            Output::ServoState => self.servo_state,
+            Output::ServoTuningGain => self.servo_tuning_gain,
+            Output::ServoError => self.servo_error,
         }
     }
 }

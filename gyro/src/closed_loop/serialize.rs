@@ -2,7 +2,7 @@
 //! continuation depends on, in the byte format of [`serial`](crate::serial).
 
 use super::fast::{Dwell, FastPath, Key};
-use super::gyro::{Calibrated, Gyro, NoiseSlot};
+use super::gyro::{Calibrated, Gyro, NoiseSlot, ServoState};
 use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{state_dim, CARRIER_DIM, ENVELOPE_DIM};
 use super::work::Work;
@@ -12,6 +12,7 @@ use crate::error::{GyroError, StateFault};
 use crate::noise_model::{NoiseBank, NoiseConfig};
 use crate::params::DeviceParams;
 use crate::serial::{bad, Reader, Writer};
+use crate::servo::{ModeMatching, ServoConfig, ServoDesign};
 use solver::ode::exponential::{ExponentialEuler, ExponentialStats, Operator};
 use solver::ode::{Dop853, Integrator, Options, StepMemory, Tolerance};
 
@@ -39,6 +40,15 @@ impl Gyro {
             d.sense_coupling_ratio,
             d.electrode_pair_angle_deg,
             d.tcf_ppm_per_k,
+            d.tcf2_ppm_per_k2,
+            d.split_tc_ppm_per_k,
+            d.split_tc2_ppm_per_k2,
+            d.q_tc_ppm_per_k,
+            d.q_difference_pct,
+            d.damping_axis_offset_deg,
+            d.static_capacitance,
+            d.feedthrough_sense,
+            d.feedthrough_pickoff,
         ]);
         let e = &self.config.electronics;
         w.f64s(&[e.pll_bandwidth_hz, e.lpf_cutoff_hz, e.sense_phase_deg]);
@@ -61,6 +71,9 @@ impl Gyro {
             nz.nco_phase_noise,
             nz.sample_rate_hz,
         ]);
+        let sv = &self.config.servo;
+        w.u8(sv.mode.index());
+        w.f64s(&[sv.pilot_hz, sv.pilot_amplitude, sv.bandwidth_hz]);
         let c = &self.cal;
         w.f64s(&[
             c.setting.alpha_in,
@@ -72,11 +85,18 @@ impl Gyro {
             c.gains.kp,
             c.gains.ki,
             c.drive_amplitude,
+            c.bias_current,
         ]);
+        // The servo's constants when it runs (its mode says whether they follow).
+        if let Some(d) = &c.servo {
+            w.f64s(&[d.omega_p, d.amplitude, d.ref_phase, d.omega_hp, d.gain]);
+        }
         w.f64s(&self.inputs.values());
         w.f64s(&self.d_inputs.values());
         w.f64(self.time);
         w.f64(self.phase_anchor);
+        w.f64s(&self.step_mean);
+        w.f64s(&[self.servo.gain, self.servo.error, self.servo.phase]);
         w.f64s(&self.state);
         let m = self.integrator.memory();
         w.u8(u8::from(m.h_next.is_some()));
@@ -145,6 +165,15 @@ impl Gyro {
             sense_coupling_ratio: f(&mut r, "sense_coupling_ratio")?,
             electrode_pair_angle_deg: f(&mut r, "electrode_pair_angle_deg")?,
             tcf_ppm_per_k: f(&mut r, "tcf_ppm_per_k")?,
+            tcf2_ppm_per_k2: f(&mut r, "tcf2_ppm_per_K2")?,
+            split_tc_ppm_per_k: f(&mut r, "split_tc_ppm_per_K")?,
+            split_tc2_ppm_per_k2: f(&mut r, "split_tc2_ppm_per_K2")?,
+            q_tc_ppm_per_k: f(&mut r, "q_tc_ppm_per_K")?,
+            q_difference_pct: f(&mut r, "q_difference_pct")?,
+            damping_axis_offset_deg: f(&mut r, "damping_axis_offset_deg")?,
+            static_capacitance: f(&mut r, "static_capacitance")?,
+            feedthrough_sense: f(&mut r, "feedthrough_sense")?,
+            feedthrough_pickoff: f(&mut r, "feedthrough_pickoff")?,
         };
         let electronics = Electronics {
             pll_bandwidth_hz: f(&mut r, "pll_bandwidth_hz")?,
@@ -168,12 +197,21 @@ impl Gyro {
             sample_rate_hz: f(&mut r, "noise_sample_rate")?,
         };
         noise.validate()?;
+        let mode = ModeMatching::from_index(r.index("mode_matching", 2)?).unwrap_or_default();
+        let servo = ServoConfig {
+            mode,
+            pilot_hz: f(&mut r, "servo_pilot_hz")?,
+            pilot_amplitude: f(&mut r, "servo_pilot_amplitude")?,
+            bandwidth_hz: f(&mut r, "servo_bandwidth_hz")?,
+        };
+        servo.validate()?;
         let config = GyroConfig {
             device,
             electronics,
             fidelity,
             rtol,
             noise,
+            servo,
         };
         let gyro = Gyroscope::new(device)?;
         electronics.validate(device.f0)?;
@@ -193,6 +231,18 @@ impl Gyro {
                 ki: f(&mut r, "ki")?,
             },
             drive_amplitude: f(&mut r, "drive_amplitude")?,
+            bias_current: f(&mut r, "bias_current")?,
+            servo: if servo.active() {
+                Some(ServoDesign {
+                    omega_p: f(&mut r, "servo omega_p")?,
+                    amplitude: f(&mut r, "servo amplitude")?,
+                    ref_phase: f(&mut r, "servo ref_phase")?,
+                    omega_hp: f(&mut r, "servo omega_hp")?,
+                    gain: f(&mut r, "servo gain")?,
+                })
+            } else {
+                None
+            },
         };
         let mut vals = [0.0; 6];
         for (v, which) in vals.iter_mut().zip(Input::ALL) {
@@ -206,6 +256,12 @@ impl Gyro {
         let d_inputs = Inputs::from_values(vals);
         let time = f(&mut r, "time")?;
         let phase_anchor = f(&mut r, "phase_anchor")?;
+        let step_mean = [f(&mut r, "step mean")?, f(&mut r, "step mean")?];
+        let servo_state = ServoState {
+            gain: f(&mut r, "servo state")?,
+            error: f(&mut r, "servo error")?,
+            phase: f(&mut r, "pilot phase")?,
+        };
         let mut state = [0.0; CARRIER_DIM];
         for v in state.iter_mut() {
             *v = f(&mut r, "state")?;
@@ -314,6 +370,8 @@ impl Gyro {
             d_inputs,
             time,
             phase_anchor,
+            step_mean,
+            servo: servo_state,
             state,
             integrator,
             propagator,

@@ -37,4 +37,4 @@ pub mod table;
 pub use entry::{Causality, Entry, Enumeration, Kind, Variability};
 pub use lookup::{by_name, entry, position, range_of, NAMES};
 pub use slot::{Calculated, Device, Electronic, Input, Noise, Numeric, Output, Slot};
-pub use table::{CONTRACT, FIDELITY, MAX_SEED, TUNING_GAIN_MAX};
+pub use table::{CONTRACT, FIDELITY, MAX_SEED, MODE_MATCHING, PRESET, TUNING_GAIN_MAX};

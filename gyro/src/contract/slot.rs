@@ -62,6 +62,14 @@ keys! {
         FrequencySplit,
         /// `pll_locked`.
         PllLocked,
+        /// `rate_estimate_mean`.
+        RateEstimateMean,
+        /// `servo_state`.
+        ServoState,
+        /// `servo_tuning_gain`.
+        ServoTuningGain,
+        /// `servo_error`.
+        ServoError,
     }
 }
 
@@ -92,6 +100,24 @@ keys! {
         ElectrodePairAngleDeg,
         /// `tcf_ppm_per_K`.
         TcfPpmPerK,
+        /// `tcf2_ppm_per_K2`.
+        Tcf2PpmPerK2,
+        /// `split_tc_ppm_per_K`.
+        SplitTcPpmPerK,
+        /// `split_tc2_ppm_per_K2`.
+        SplitTc2PpmPerK2,
+        /// `q_tc_ppm_per_K`.
+        QTcPpmPerK,
+        /// `q_difference_pct`.
+        QDifferencePct,
+        /// `damping_axis_offset_deg`.
+        DampingAxisOffsetDeg,
+        /// `static_capacitance`.
+        StaticCapacitance,
+        /// `feedthrough_sense`.
+        FeedthroughSense,
+        /// `feedthrough_pickoff`.
+        FeedthroughPickoff,
     }
 }
 
@@ -124,6 +150,16 @@ keys! {
         Fidelity,
         /// `rtol`.
         Rtol,
+        /// `preset` (writes `motional_resistance` and `sense_coupling_ratio`).
+        Preset,
+        /// `mode_matching`.
+        ModeMatching,
+        /// `servo_pilot_hz`.
+        ServoPilotHz,
+        /// `servo_pilot_amplitude`.
+        ServoPilotAmplitude,
+        /// `servo_bandwidth_hz`.
+        ServoBandwidthHz,
     }
 }
 

@@ -17,6 +17,28 @@ pub const FIDELITY: Enumeration = Enumeration {
     ],
 };
 
+/// The mode-matching servo (`ModeMatching`).
+pub const MODE_MATCHING: Enumeration = Enumeration {
+    name: "ModeMatching",
+    description: "Mode-matching servo of the tuning gain",
+    items: &["off", "servo"],
+    meanings: &[
+        "the tuning gain stays as calibrated (or as the input sets it)",
+        "a pilot tone and a lock-in on the rate channel keep the modes matched (pilot-tone method, Ezekwe and Boser 2008)",
+    ],
+};
+
+/// The device presets (`Preset`).
+pub const PRESET: Enumeration = Enumeration {
+    name: "Preset",
+    description: "Device preset: the paper's simulated or measured device",
+    items: &["paper_simulated", "paper_measured"],
+    meanings: &[
+        "the paper's simulated device: motional_resistance 1082 ohm (COMSOL), sense_coupling_ratio 2",
+        "the measured device: motional_resistance 1300 ohm (Fig. 4's -23 dB), sense_coupling_ratio 2.3675 fitted to the measured 1.57 nA/(deg/s)",
+    ],
+};
+
 /// The largest `|tuning gain|` (the `tuning_gain` input's range and the largest
 /// `tuning_gain_limit`): a displacement feedback that softens or stiffens by more than
 /// half of `k` is not a tuning.
@@ -39,6 +61,9 @@ const DEVICE_KNOWNS: &[&str] = &[
     "sense_coupling_ratio",
     "electrode_pair_angle_deg",
     "tcf_ppm_per_K",
+    "q_difference_pct",
+    "feedthrough_pickoff",
+    "feedthrough_sense",
     "auto_align",
     "alpha_resolution",
     "tuning_gain_resolution",
@@ -172,17 +197,19 @@ pub const CONTRACT: &[Entry] = &[
         .start(3.15e6)
         .range(1e3, 1e8)
         .describe("nominal resonance frequency at 300 K"),
-    // 10 (a resonator in air; the averaged envelope needs Q >> 1) to 1e7 (beyond the best
-    // vacuum-packaged MEMS).
+    // 10 (a resonator in air; the averaged envelope needs Q >> 1) to 1e6 (a vacuum-packaged
+    // MEMS): above a few 1e6 the default coefficient grid's avoided crossing (0.03 ppm of
+    // split) exceeds the half-bandwidth and the drive loop has no lock point.
     Entry::parameter("quality_factor", Slot::Device(D::QualityFactor), Kind::Real)
         .start(6300.0)
-        .range(10.0, 1e7)
-        .describe("quality factor of both modes"),
-    // 0 to 1e5 ppm (10 %): beyond that the device is not a mode-matched gyro (and 2e6 ppm
-    // would put mode 1 at zero frequency).
+        .range(10.0, 1e6)
+        .describe("mean quality factor of the two modes at 300 K"),
+    // 0 to 1e4 ppm (1 %): beyond that the device is not a mode-matched gyro (2e6 ppm would
+    // put mode 1 at zero frequency), and the matching gain (≈ 2 split) fed through the
+    // default pickoff feedthrough leaves the drive loop no lock point near 1e5 ppm.
     Entry::parameter("split_ppm", Slot::Device(D::SplitPpm), Kind::Real)
         .start(107.0)
-        .range(0.0, 1e5)
+        .range(0.0, 1e4)
         .describe("as-fabricated frequency split (f2-f1)/f0 in ppm"),
     // A mode's angle is defined modulo 180 deg: [-90, 90] covers every orientation.
     Entry::parameter("misalignment_deg", Slot::Device(D::MisalignmentDeg), Kind::Real)
@@ -195,7 +222,7 @@ pub const CONTRACT: &[Entry] = &[
     Entry::parameter("q_mismatch_ppm", Slot::Device(D::QMismatchPpm), Kind::Real)
         .start(0.0)
         .range(-1e6, 1e6)
-        .describe("damping mismatch 2 dc/c in ppm"),
+        .describe("damping mismatch 2 dc/c along the electrode axes in ppm (positive: axis a has the higher Q)"),
     // +-5e5 ppm: c12 up to half of c; alone it keeps the damping definite.
     Entry::parameter("cross_damping_ppm", Slot::Device(D::CrossDampingPpm), Kind::Real)
         .start(0.0)
@@ -271,15 +298,17 @@ pub const CONTRACT: &[Entry] = &[
     Entry::parameter("auto_align", Slot::Electronics(E::AutoAlign), Kind::Boolean)
         .start(1.0)
         .describe("apply the closed-form eigenmode coefficients and tuning gain at initialization"),
-    // A coefficient step beyond 1 cannot approach alpha ~ 1.
+    // A coefficient step beyond 1 cannot approach alpha ~ 1. The start, 1/200, is fitted:
+    // the default device's quadrature reduction (RMS over the quantization cell) is then
+    // 35.7 dB, the paper's ~35 dB (the potentiometers' resolution is not given).
     Entry::parameter(
         "alpha_resolution",
         Slot::Electronics(E::AlphaResolution),
         Kind::Real,
     )
-    .start(0.0)
+    .start(0.005)
     .range(0.0, 1.0)
-    .describe("step of the eigenmode coefficients (0 = exact), like the paper's potentiometers"),
+    .describe("step of the eigenmode coefficients (0 = exact), like the paper's potentiometers; the default 1/200 is fitted to the paper's ~35 dB quadrature reduction"),
     Entry::parameter("fidelity", Slot::Numerics(Numeric::Fidelity), Kind::Enumeration(&FIDELITY))
         .start(0.0)
         .describe("resonator model: envelope (averaged, fast) or carrier (full 3.15 MHz)"),
@@ -351,9 +380,11 @@ pub const CONTRACT: &[Entry] = &[
         Slot::Electronics(E::TuningGainResolution),
         Kind::Real,
     )
-    .start(0.0)
+    // The start, 2^-27, is a stated level: a 28-bit signed coefficient over the +-0.5 of
+    // the input, at most 0.002 ppm of split (the paper's FPGA word length is not given).
+    .start(1.0 / 134_217_728.0)
     .range(0.0, TUNING_GAIN_MAX)
-    .describe("step of the tuning gain that auto_align applies (0 = exact): the closed-form gain is rounded to a multiple of it"),
+    .describe("step of the tuning gain the interface applies (0 = exact): the closed-form gain, an input gain and the servo's are rounded to multiples of it; default 2^-27, a stated level"),
     Entry::parameter(
         "tuning_gain_limit",
         Slot::Electronics(E::TuningGainLimit),
@@ -362,4 +393,108 @@ pub const CONTRACT: &[Entry] = &[
     .start(TUNING_GAIN_MAX)
     .range(0.0, TUNING_GAIN_MAX)
     .describe("largest |tuning gain| the interface can apply with auto_align: the rounded gain is clipped to the largest multiple of the step within it"),
+    // The second wave (issue 13), appended. Temperature curves per eigenmode: over the
+    // input's 1..1000 K the frequency and Q factors must stay positive (a rule at each
+    // temperature); the bounds are 100 times Fig. 6's fitted values.
+    Entry::parameter("tcf2_ppm_per_K2", Slot::Device(D::Tcf2PpmPerK2), Kind::Real)
+        .unit("ppm/K2")
+        .start(0.0)
+        .range(-1.0, 1.0)
+        .describe("mean quadratic temperature coefficient of frequency (the paper gives a linear TCF only)"),
+    Entry::parameter("split_tc_ppm_per_K", Slot::Device(D::SplitTcPpmPerK), Kind::Real)
+        .unit("ppm/K")
+        .start(0.0)
+        .range(-100.0, 100.0)
+        .describe("linear temperature coefficient of the split (ppm of f0 per K)"),
+    // Fitted to Fig. 6: the split largest at 300 K (107 ppm, the paper's maximum) and 6 ppm
+    // smaller at +100 degC (the paper's 6 ppm variation): -6/73.15^2.
+    Entry::parameter("split_tc2_ppm_per_K2", Slot::Device(D::SplitTc2PpmPerK2), Kind::Real)
+        .unit("ppm/K2")
+        .start(-6.0 / (73.15 * 73.15))
+        .range(-1.0, 1.0)
+        .describe("quadratic temperature coefficient of the split (default fitted to Fig. 6: 6 ppm over -40..+100 degC)"),
+    // Fitted to Fig. 6: 2.2 % over the 140 K of -40..+100 degC; the paper gives the size,
+    // not the sign (Q falling with temperature is this model's assumption).
+    Entry::parameter("q_tc_ppm_per_K", Slot::Device(D::QTcPpmPerK), Kind::Real)
+        .unit("ppm/K")
+        .start(-2.2e4 / 140.0)
+        .range(-1000.0, 1000.0)
+        .describe("temperature coefficient of both modes' Q (default fitted to Fig. 6: 2.2 % over -40..+100 degC)"),
+    // Fitted to Fig. 6's largest difference (3.2 %); +-100 % keeps both Q positive (a
+    // factor 3 between them).
+    Entry::parameter("q_difference_pct", Slot::Device(D::QDifferencePct), Kind::Real)
+        .start(3.2)
+        .range(-100.0, 100.0)
+        .describe("(Q1 - Q2)/Q of the eigenmodes in percent (default fitted to Fig. 6's 3.2 %; eigenmode 1, the drive mode, the higher)"),
+    // An axis is defined modulo 180 deg.
+    Entry::parameter("damping_axis_offset_deg", Slot::Device(D::DampingAxisOffsetDeg), Kind::Real)
+        .unit("deg")
+        .start(0.0)
+        .range(-90.0, 90.0)
+        .describe("angle of the modal damping axes from the eigen axes (0: the damping follows the eigenmodes; non-zero: a cross-damping study)"),
+    // 0 to 1 nF, beyond any MEMS electrode pair. The start is an estimate from the paper's
+    // geometry (AlN 1.3 um, eps_r 10, 0.21 mm^2), not a measured value.
+    Entry::parameter("static_capacitance", Slot::Device(D::StaticCapacitance), Kind::Real)
+        .unit("F")
+        .start(14e-12)
+        .range(0.0, 1e-9)
+        .describe("BVD static capacitance C0 of one electrode pair (an estimate from the paper's geometry)"),
+    // 0 to 10 pF; stated levels (the paper gives none). With the pickoff feedthrough the
+    // tuning loop must keep a positive return difference (a rule).
+    Entry::parameter("feedthrough_sense", Slot::Device(D::FeedthroughSense), Kind::Real)
+        .unit("F")
+        .start(1e-15)
+        .range(0.0, 1e-11)
+        .describe("drive-to-sense feedthrough capacitance (a stated level; zero-rate output in quadrature, and in phase through the tuning feedback voltage)"),
+    Entry::parameter("feedthrough_pickoff", Slot::Device(D::FeedthroughPickoff), Kind::Real)
+        .unit("F")
+        .start(10e-15)
+        .range(0.0, 1e-11)
+        .describe("drive-to-pickoff feedthrough capacitance (a stated level)"),
+    Entry::parameter("preset", Slot::Numerics(Numeric::Preset), Kind::Enumeration(&PRESET))
+        .start(0.0)
+        .describe("device preset; setting it writes motional_resistance and sense_coupling_ratio (set those after it to override)"),
+    Entry::parameter(
+        "mode_matching",
+        Slot::Numerics(Numeric::ModeMatching),
+        Kind::Enumeration(&MODE_MATCHING),
+    )
+    .start(0.0)
+    .describe("mode-matching servo: off, or servo (pilot tone, lock-in on the rate channel, integrator on the tuning gain; envelope fidelity)"),
+    // Inside the output filter's and the rate band; the servo bandwidth below a quarter of
+    // it (a rule).
+    Entry::parameter("servo_pilot_hz", Slot::Numerics(Numeric::ServoPilotHz), Kind::Real)
+        .unit("Hz")
+        .start(20.0)
+        .range(0.1, 250.0)
+        .describe("modulation frequency of the servo's pilot tone"),
+    Entry::parameter(
+        "servo_pilot_amplitude",
+        Slot::Numerics(Numeric::ServoPilotAmplitude),
+        Kind::Real,
+    )
+    .start(1e-7)
+    .range(1e-10, 1e-5)
+    .describe("amplitude of the servo's pilot stiffness relative to k (1e-7: 65 deg/s in the quadrature channel)"),
+    Entry::parameter(
+        "servo_bandwidth_hz",
+        Slot::Numerics(Numeric::ServoBandwidthHz),
+        Kind::Real,
+    )
+    .unit("Hz")
+    .start(2.0)
+    .range(0.01, 50.0)
+    .describe("closed-loop bandwidth of the mode-matching servo (below a quarter of the pilot frequency)"),
+    Entry::output("rate_estimate_mean", Output::RateEstimateMean, Kind::Real)
+        .unit("rad/s")
+        .display("deg/s")
+        .describe("mean of rate_estimate over the last communication step (exact integral: no aliasing of the filter band when sampled once per step)"),
+    Entry::output("servo_state", Output::ServoState, Kind::Real)
+        .describe("mode-matching servo state: its correction to the tuning gain (0 when off)"),
+    Entry::output("servo_tuning_gain", Output::ServoTuningGain, Kind::Real)
+        .describe("tuning gain in use (calibrated or input, plus the servo's correction, on the tuning-gain grid)"),
+    Entry::output("servo_error", Output::ServoError, Kind::Real)
+        .unit("rad/s")
+        .display("deg/s")
+        .describe("servo lock-in output over the last step in rate units, proportional to the drive-sense detuning (0 when off)"),
 ];

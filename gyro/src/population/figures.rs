@@ -75,6 +75,13 @@ pub const FIGURES: &[Figure] = &[
         .motional_resistance_ohm),
     analysis!("tcf_ppm_per_K", "ppm/K", |f| f.tcf_ppm_per_k),
     analysis!("in_phase_error_dps", "deg/s", |f| f.in_phase_error_dps),
+    analysis!("quadrature_error_dps", "deg/s", |f| f.quadrature_error_dps),
+    analysis!("quadrature_reduction_exact_db", "dB", |f| f
+        .quadrature_reduction_exact_db),
+    analysis!("quadrature_reduction_applied_db", "dB", |f| f
+        .quadrature_reduction_applied_db),
+    analysis!("drive_s21_peak_db", "dB", |f| f.drive_s21_peak_db),
+    analysis!("kinetic_energy_nJ", "nJ", |f| f.kinetic_energy * 1e9),
     Figure {
         key: "arw_deg_per_rt_h",
         unit: "deg/sqrt(h)",

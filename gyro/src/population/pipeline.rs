@@ -187,7 +187,8 @@ mod tests {
     /// cannot (≈ 107 ppm · sin 20° = 37 ppm remain) and has no quadrature reduction.
     #[test]
     fn conventional_operation_leaves_the_split_of_a_misaligned_device() {
-        let text = "devices = 1\n[parameters]\nmisalignment_deg = 10\n";
+        // Exact coefficients (the default grid of 1/200 leaves its own 0.03 ppm).
+        let text = "devices = 1\n[parameters]\nmisalignment_deg = 10\nalpha_resolution = 0\n";
         let e = spec(text);
         let c = spec(&format!("operation = \"conventional\"\n{text}"));
         let (de, dc) = (evaluate(&e, 0), evaluate(&c, 0));
@@ -241,10 +242,12 @@ mod tests {
     /// the needed gain pins the gain at the limit.
     #[test]
     fn the_tuning_resolution_and_limit_apply() {
-        let base = "devices = 1\n[parameters]\nmisalignment_deg = 0\n";
-        let exact = spec(base);
+        // Exact coefficients and gain but for the step or the limit under test.
+        let base = "devices = 1\n[parameters]\nmisalignment_deg = 0\nalpha_resolution = 0\n";
+        let exact_gain = "tuning_gain_resolution = 0\n";
+        let exact = spec(&format!("{base}{exact_gain}"));
         let coarse = spec(&format!("{base}tuning_gain_resolution = 1e-4\n"));
-        let limited = spec(&format!("{base}tuning_gain_limit = 1e-4\n"));
+        let limited = spec(&format!("{base}{exact_gain}tuning_gain_limit = 1e-4\n"));
         let g = |s: &Spec| value(s, &evaluate(s, 0), "tuning_gain_for_match");
         let split = |s: &Spec| value(s, &evaluate(s, 0), "split_after_tuning_ppm");
         // Default device: g = −2ρ ≈ −2.14e-4.

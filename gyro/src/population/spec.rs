@@ -771,7 +771,7 @@ scale_factor_nA_per_dps = [1.5, 1.75]
                 "scale_factor_nA_per_dps"
             ]
         );
-        assert_eq!(s.figures().len(), 16);
+        assert_eq!(s.figures().len(), 21);
     }
 
     fn err(text: &str) -> String {
