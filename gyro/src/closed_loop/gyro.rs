@@ -2,13 +2,12 @@
 //! inputs and their derivatives, one communication step ([`Gyro::advance`]: the noise-grid
 //! segments, the envelope fidelity's fast path, exponential substeps and adaptive fallback,
 //! the carrier fidelity's integration, roll-back on failure; [`Gyro::advance_within`]: the
-//! same with a work budget, charged by the `work` module), and the outputs.
+//! same with a work budget, charged by the `work` module); the outputs are in `outputs`.
 
 use super::fast::{Context, FastPath, FastStats, IntervalNoise, Key};
-use super::io::{Fidelity, GyroConfig, Input, Inputs, Outputs, RTOL_RANGE};
+use super::io::{Fidelity, GyroConfig, Input, Inputs, RTOL_RANGE};
 use super::model::{
-    envelope_velocity, CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, C,
-    CARRIER_DIM, ENVELOPE_DIM,
+    CarrierLoopOde, EnvelopeOde, Mech, NoiseTerms, PilotStep, StepModel, CARRIER_DIM, ENVELOPE_DIM,
 };
 use super::work::{
     Work, CALL, FAST_BUILD, FAST_INTERVAL, PRODUCT, RAMPED_EVALUATION, SEGMENT, WORK_UNITS_PER_STEP,
@@ -17,7 +16,7 @@ use crate::analysis::OperatingPoint;
 use crate::calibrate::calibrate_for;
 use crate::device::{Eq2, Gyroscope, Setting};
 use crate::electrodes::planar_virtual;
-use crate::electronics::{idx, nco_phase_wrap, nco_sin_cos, Electronics, Loop, PllGains};
+use crate::electronics::{idx, nco_phase_wrap, Electronics, Loop, PllGains};
 use crate::error::{GyroError, Rule};
 use crate::noise_model::{force_factor, Held, NoiseBank};
 use crate::params::DeviceParams;
@@ -158,12 +157,12 @@ fn check_feedback_loop(eq: &Eq2, s: &Setting, cfp: f64) -> Result<(), GyroError>
 /// Device matrices (and the Brownian force factor) at one temperature and setting.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct MechCache {
-    temperature: f64,
-    setting: Setting,
-    mech: Mech,
-    force_l: [[f64; 2]; 2],
+    pub(super) temperature: f64,
+    pub(super) setting: Setting,
+    pub(super) mech: Mech,
+    pub(super) force_l: [[f64; 2]; 2],
     /// `mech.split_hz()`.
-    split_hz: f64,
+    pub(super) split_hz: f64,
 }
 
 impl Gyro {
@@ -469,7 +468,7 @@ impl Gyro {
     }
 
     /// Whether the cached device matrices are those of the inputs `u`.
-    fn mech_cache_holds(&self, u: &Inputs) -> bool {
+    pub(super) fn mech_cache_holds(&self, u: &Inputs) -> bool {
         self.mech_cache
             .as_ref()
             .is_some_and(|c| c.temperature == u.temperature && c.setting == self.setting_for(u))
@@ -477,7 +476,7 @@ impl Gyro {
 
     /// Device matrices and Brownian force factor at the inputs `u`: from the cache when the
     /// temperature and setting are those it holds, else computed.
-    fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
+    pub(super) fn mech_for(&self, u: &Inputs) -> Result<MechCache, GyroError> {
         let setting = self.setting_for(u);
         if let Some(c) = &self.mech_cache {
             if c.temperature == u.temperature && c.setting == setting {
@@ -508,7 +507,7 @@ impl Gyro {
     /// Whether the device matrices vary within the step (temperature, or without
     /// `auto_align` the coefficients or tuning gain); an error for quantized coefficients
     /// that are to vary.
-    fn varying_mech(&self) -> Result<bool, GyroError> {
+    pub(super) fn varying_mech(&self) -> Result<bool, GyroError> {
         let el = &self.config.electronics;
         let d = self.d_inputs;
         let aligned = el.auto_align;
@@ -966,79 +965,6 @@ impl Gyro {
     /// Work counters of the envelope fidelity's exponential propagation.
     pub fn propagator_stats(&self) -> ExponentialStats {
         self.propagator.stats
-    }
-
-    /// The outputs at the current time.
-    pub fn outputs(&self) -> Outputs {
-        let y = &self.state;
-        let sf = self.cal.scale_factor;
-        let (id_i, id_q) = (y[idx::DRIVE], y[idx::DRIVE + 1]);
-        let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
-        // No overflow or underflow at the scale of a current (hypot's guard is not needed).
-        let amp = (id_i * id_i + id_q * id_q).sqrt();
-        let theta = Loop::theta(y);
-        let mut out = Outputs {
-            rate_estimate: (is_i - self.cal.bias_current) / sf,
-            quadrature_estimate: is_q / sf,
-            rate_estimate_mean: (self.step_mean[0] - self.cal.bias_current) / sf,
-            i_drive_amplitude: amp,
-            i_sense_inphase: is_i,
-            i_sense_quadrature: is_q,
-            pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
-            servo_state: self.servo.gain,
-            servo_tuning_gain: self.applied().tuning_gain,
-            servo_error: self.servo.error / sf,
-            ..Outputs::default()
-        };
-        let owned;
-        let cache = match &self.mech_cache {
-            Some(c) if self.mech_cache_holds(&self.inputs) => c,
-            _ => match self.mech_for(&self.inputs) {
-                Ok(c) => {
-                    owned = c;
-                    &owned
-                }
-                Err(_) => return out,
-            },
-        };
-        if self.varying_mech().is_err() {
-            return out;
-        }
-        let mech = &cache.mech;
-        let noise = match self.bank() {
-            Some(b) => NoiseTerms::new(&cache.force_l, &b.held(), sf),
-            None => NoiseTerms::default(),
-        };
-        let omega = self.electronics.omega_at(y, theta);
-        out.drive_frequency = omega / TAU;
-        out.frequency_split = cache.split_hz;
-        match self.config.fidelity {
-            Fidelity::Envelope => {
-                let pc = self.cal.servo.map_or(0.0, |_| self.servo.phase.cos());
-                let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force, pc);
-                let (s, c) = nco_sin_cos(self.phase_anchor);
-                let rot = C::new(c, s);
-                let vd = (self.inputs.drive_voltage, self.d_inputs.drive_voltage);
-                let (id, is) = mech.envelope_currents(vel, omega, vd.0, vd.1);
-                out.i_drive = (id * rot).re;
-                out.i_sense = ((is + noise.current) * rot).re;
-            }
-            Fidelity::Carrier => {
-                let v = [y[idx::MECH + 2], y[idx::MECH + 3]];
-                let (sp, cp) = nco_sin_cos(self.phase_anchor);
-                let n = noise.current;
-                // The drive pair's voltage rate and the currents with their feedthrough, as
-                // in the carrier right-hand side.
-                let dv = self.d_inputs.drive_voltage * cp - self.inputs.drive_voltage * omega * sp;
-                let id = (mech.cd[0] * v[0] + mech.cd[1] * v[1] + mech.cfp * dv) * mech.loop_gain;
-                out.i_drive = id;
-                out.i_sense = mech.cs[0] * v[0]
-                    + mech.cs[1] * v[1]
-                    + mech.cfs * (dv + mech.k_fb * id)
-                    + (n.re * cp - n.im * sp);
-            }
-        }
-        out
     }
 
     /// The NCO phase at the current time (rad, in `[0, 2π)`).

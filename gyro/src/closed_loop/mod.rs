@@ -100,6 +100,7 @@ mod gyro;
 mod io;
 mod linearize;
 mod model;
+mod outputs;
 mod serialize;
 mod work;
 
