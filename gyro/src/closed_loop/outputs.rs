@@ -12,6 +12,8 @@ impl Gyro {
     pub fn outputs(&self) -> Outputs {
         let y = &self.state;
         let sf = self.cal.scale_factor;
+        // The setting in use, formed once: the cache's check and the output both need it.
+        let setting = self.applied();
         let (id_i, id_q) = (y[idx::DRIVE], y[idx::DRIVE + 1]);
         let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
         // No overflow or underflow at the scale of a current (hypot's guard is not needed).
@@ -26,13 +28,14 @@ impl Gyro {
             i_sense_quadrature: is_q,
             pll_locked: theta.abs() < 0.1 && amp > 0.5 * self.cal.drive_amplitude,
             servo_state: self.servo.gain,
-            servo_tuning_gain: self.applied().tuning_gain,
+            servo_tuning_gain: setting.tuning_gain,
             servo_error: self.servo.error / sf,
             ..Outputs::default()
         };
         let owned;
         let cache = match &self.mech_cache {
-            Some(c) if self.mech_cache_holds(&self.inputs) => c,
+            // `mech_cache_holds(&self.inputs)` with the setting above.
+            Some(c) if c.temperature == self.inputs.temperature && c.setting == setting => c,
             _ => match self.mech_for(&self.inputs) {
                 Ok(c) => {
                     owned = c;
