@@ -443,16 +443,17 @@ impl FastPath {
         }
     }
 
-    /// Whether the operator of `key` is cached, or known not to build (then
-    /// [`step`](Self::step) declines without trying again).
-    pub(super) fn has(&mut self, key: &Key) -> bool {
-        match self.find(key) {
-            Some(i) => {
-                self.last = i;
-                true
-            }
-            None => self.failed == Some(*key),
-        }
+    /// The slot caching the operator of `key` (then searched first), if any.
+    pub(super) fn slot_of(&mut self, key: &Key) -> Option<usize> {
+        let i = self.find(key)?;
+        self.last = i;
+        Some(i)
+    }
+
+    /// Whether the operator of `key` is known not to build (then [`step`](Self::step) is
+    /// given no slot and declines without trying again).
+    pub(super) fn failed_on(&self, key: &Key) -> bool {
+        self.failed == Some(*key)
     }
 
     #[inline]
@@ -499,13 +500,13 @@ impl FastPath {
     /// accepted call left, but for `ψ`.
     pub(super) fn step(
         &mut self,
-        key: &Key,
+        slot: Option<usize>,
         y: &mut [f64; N],
         rate0: f64,
         rate1: f64,
         noise: Option<&IntervalNoise>,
     ) -> bool {
-        let Some(i) = self.find(key) else {
+        let Some(i) = slot else {
             self.stats.fallbacks += 1;
             return false;
         };

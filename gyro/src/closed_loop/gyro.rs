@@ -884,19 +884,26 @@ impl Gyro {
         if !self.fast.admit(&key, exponential_ready) {
             return Ok(false);
         }
-        if !self.fast.has(&key) {
-            let m = self.model_in(model)?;
-            let cx = Context {
-                model: m,
-                omega_lock: self.cal.omega_lock,
-                atol: self.propagator.atol(),
-                rtol: self.propagator.rtol(),
-            };
-            let products = self.fast.build(&key, &cx);
-            self.work.spent(FAST_BUILD + products * PRODUCT, tau0)?;
-        }
+        // The slot of `key` (one search: the step is given it), built if it is not cached
+        // and has not failed to build.
+        let slot = match self.fast.slot_of(&key) {
+            Some(i) => Some(i),
+            None if self.fast.failed_on(&key) => None,
+            None => {
+                let m = self.model_in(model)?;
+                let cx = Context {
+                    model: m,
+                    omega_lock: self.cal.omega_lock,
+                    atol: self.propagator.atol(),
+                    rtol: self.propagator.rtol(),
+                };
+                let products = self.fast.build(&key, &cx);
+                self.work.spent(FAST_BUILD + products * PRODUCT, tau0)?;
+                self.fast.slot_of(&key)
+            }
+        };
         self.work.take(FAST_INTERVAL as f64, tau0)?;
-        Ok(self.fast.step(&key, y, rate0, rate1, noise.as_ref()))
+        Ok(self.fast.step(slot, y, rate0, rate1, noise.as_ref()))
     }
 
     /// Choose whether the envelope fidelity takes the held-coefficient fast path where its
