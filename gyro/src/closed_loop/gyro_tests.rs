@@ -2,6 +2,7 @@
 //! carrier right-hand side with held coefficients against the general path.
 
 use super::*;
+use crate::closed_loop::model::C;
 use solver::ode::OdeSystem;
 
 /// The carrier right-hand side with the coefficients held over the segment (and the
