@@ -5,11 +5,12 @@
 //! a freed (or never created) instance is refused without touching freed memory.
 //!
 //! # Why this design
-//! The check runs on every call (one `fmi2DoStep` of the envelope gyro is ~0.5 µs, and
-//! the layer's whole overhead budget is 5 % of that), and instances may live on different
-//! threads, so a mutex per call is too much. Here a lookup is a hash of the address and
-//! one or a few atomic *loads* (plain loads on x86-64 and AArch64), with no write and no
-//! lock. Only instantiation and freeing write, with one compare-and-swap each.
+//! The check runs on every call (one noiseless 1 ms `fmi2DoStep` of the envelope gyro on
+//! its fast path is ~0.25 µs, and the layer's whole overhead budget is 5 % of that), and
+//! instances may live on different threads, so a mutex per call is too much. Here a lookup
+//! is a hash of the address and one or a few atomic *loads* (plain loads on x86-64 and
+//! AArch64), with no write and no lock. Only instantiation and freeing write, with one
+//! compare-and-swap each.
 //!
 //! * Slots hold `EMPTY` (never used), `TOMBSTONE` (a freed instance's slot) or an
 //!   address. Addresses are aligned (a component is 8-aligned), so neither marker is one.
