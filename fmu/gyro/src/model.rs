@@ -64,24 +64,7 @@ impl EigenGyro {
     /// per step and input change, as the next get would), so one look at them tells.
     #[inline]
     pub(crate) fn outputs_finite(&self) -> bool {
-        let o = self.outputs();
-        [
-            o.rate_estimate,
-            o.quadrature_estimate,
-            o.i_drive,
-            o.i_sense,
-            o.i_drive_amplitude,
-            o.i_sense_inphase,
-            o.i_sense_quadrature,
-            o.drive_frequency,
-            o.frequency_split,
-            o.rate_estimate_mean,
-            o.servo_state,
-            o.servo_tuning_gain,
-            o.servo_error,
-        ]
-        .iter()
-        .all(|x| x.is_finite())
+        self.outputs().all_finite()
     }
 
     /// The inputs in effect (the gyro's after initialization, the staged ones before).

@@ -316,6 +316,46 @@ pub struct Outputs {
 }
 
 impl Outputs {
+    /// Whether every real-valued output is finite (`pll_locked`, a flag, is not a number).
+    /// The destructuring names every field, so an output added to the struct must be
+    /// placed here, as a number checked or a flag left out.
+    #[inline]
+    pub fn all_finite(&self) -> bool {
+        let Outputs {
+            rate_estimate,
+            quadrature_estimate,
+            rate_estimate_mean,
+            i_drive,
+            i_sense,
+            i_drive_amplitude,
+            i_sense_inphase,
+            i_sense_quadrature,
+            drive_frequency,
+            frequency_split,
+            pll_locked: _,
+            servo_state,
+            servo_tuning_gain,
+            servo_error,
+        } = *self;
+        [
+            rate_estimate,
+            quadrature_estimate,
+            rate_estimate_mean,
+            i_drive,
+            i_sense,
+            i_drive_amplitude,
+            i_sense_inphase,
+            i_sense_quadrature,
+            drive_frequency,
+            frequency_split,
+            servo_state,
+            servo_tuning_gain,
+            servo_error,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+
     /// The value of one output (`pll_locked` as 0 or 1).
     #[inline]
     pub fn get(&self, which: Output) -> f64 {
@@ -334,6 +374,44 @@ impl Outputs {
             Output::ServoState => self.servo_state,
             Output::ServoTuningGain => self.servo_tuning_gain,
             Output::ServoError => self.servo_error,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Outputs;
+
+    /// A non-finite value in any one real-valued output makes `all_finite` false; the flag
+    /// does not count.
+    #[test]
+    fn all_finite_sees_every_real_output() {
+        let fields: [fn(&mut Outputs) -> &mut f64; 13] = [
+            |o| &mut o.rate_estimate,
+            |o| &mut o.quadrature_estimate,
+            |o| &mut o.rate_estimate_mean,
+            |o| &mut o.i_drive,
+            |o| &mut o.i_sense,
+            |o| &mut o.i_drive_amplitude,
+            |o| &mut o.i_sense_inphase,
+            |o| &mut o.i_sense_quadrature,
+            |o| &mut o.drive_frequency,
+            |o| &mut o.frequency_split,
+            |o| &mut o.servo_state,
+            |o| &mut o.servo_tuning_gain,
+            |o| &mut o.servo_error,
+        ];
+        let finite = Outputs {
+            pll_locked: true,
+            ..Outputs::default()
+        };
+        assert!(finite.all_finite());
+        for (k, field) in fields.iter().enumerate() {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut o = finite;
+                *field(&mut o) = bad;
+                assert!(!o.all_finite(), "field {k} set to {bad} was not seen");
+            }
         }
     }
 }
