@@ -238,6 +238,9 @@ pub(super) struct Slot {
     /// What each column of `Φ` and `P₁ N` takes of a step.
     phi_columns: Columns<N>,
     gamma_columns: Columns<NOISE_INPUTS>,
+    /// Over the [`OUTPUT_ROWS`]: 1 where the state's column of `Φ` is a unit column, else 0
+    /// (the step adds `mask · x` there: `x` exactly where it is 1, nothing where it is 0).
+    unit_mask: [f64; OUTPUT_ROWS.end - OUTPUT_ROWS.start],
     bound: Bound,
 }
 
@@ -270,7 +273,11 @@ impl<const K: usize> Columns<K> {
             n_unit: 0,
         };
         for (k, col) in m.iter().enumerate() {
-            let unit = unit_ok && (0..N).all(|i| col[i] == if i == k { 1.0 } else { 0.0 });
+            // A unit column is taken as one only in the OUTPUT_ROWS (where the step adds the
+            // unit columns by a mask, `Slot::unit_mask`); elsewhere it is a full column.
+            let unit = unit_ok
+                && OUTPUT_ROWS.contains(&k)
+                && (0..N).all(|i| col[i] == if i == k { 1.0 } else { 0.0 });
             if unit_ok && HELD.contains(&k) {
                 continue;
             }
@@ -297,18 +304,22 @@ fn live(v: &[f64; N]) -> Live {
 /// caller, which holds the rows they land in).
 #[inline(always)]
 fn add_columns<const K: usize>(a: &mut Live, m: &[Live; K], x: &[f64; K], cols: &Columns<K>) {
+    // A local sum, so that it stays in registers over the loops (a store to `a` inside
+    // them could not be moved past their bounds checks).
+    let mut acc = *a;
     for &k in &cols.full[..cols.n_full] {
         let (c, v) = (&m[k as usize], x[k as usize]);
         for r in 0..LIVE_LEN {
-            a[r] += c[r] * v;
+            acc[r] += c[r] * v;
         }
     }
     for &k in &cols.out[..cols.n_out] {
         let (c, v) = (&m[k as usize], x[k as usize]);
         for r in OUTPUT_ROWS {
-            a[r] += c[r] * v;
+            acc[r] += c[r] * v;
         }
     }
+    *a = acc;
 }
 
 /// The fast path of one gyro: its cached operators and counters.
@@ -328,6 +339,10 @@ pub(super) struct FastPath {
     memo: Option<Memo>,
     /// The run of eligible intervals the current one belongs to.
     pub(super) dwell: Dwell,
+    /// The slot found for the run's key, if any (then `slots[i].key == dwell.key`): the
+    /// intervals of a run take it without comparing keys again. Derived data, cleared
+    /// whenever the run or the slots change otherwise than here.
+    dwell_slot: Option<usize>,
     pub(super) stats: FastStats,
 }
 
@@ -386,6 +401,7 @@ impl FastPath {
             failed: None,
             memo: None,
             dwell: Dwell::default(),
+            dwell_slot: None,
             stats: FastStats::default(),
         }
     }
@@ -407,7 +423,8 @@ impl FastPath {
                 *d = Dwell {
                     key: Some(*key),
                     count: 1,
-                }
+                };
+                self.dwell_slot = None;
             }
         }
         let admitted = !exponential_ready || self.dwell.count >= BUILD_DWELL;
@@ -420,6 +437,13 @@ impl FastPath {
     /// An interval the fast path does not apply to ends the run of eligible intervals.
     pub(super) fn end_dwell(&mut self) {
         self.dwell = Dwell::default();
+        self.dwell_slot = None;
+    }
+
+    /// Put back a run saved before a step that failed.
+    pub(super) fn restore_dwell(&mut self, d: Dwell) {
+        self.dwell = d;
+        self.dwell_slot = None;
     }
 
     /// Whether a rate derivative (rad/s²) lets the rate stay within one [`RATE_BUCKET`] for at
@@ -443,10 +467,18 @@ impl FastPath {
         }
     }
 
-    /// The slot caching the operator of `key` (then searched first), if any.
+    /// The slot caching the operator of `key`, the key [`admit`](Self::admit) was given
+    /// last (then searched first), if any.
     pub(super) fn slot_of(&mut self, key: &Key) -> Option<usize> {
+        if let Some(i) = self.dwell_slot {
+            debug_assert!(self.slots[i].key == *key && self.dwell.key == Some(*key));
+            return Some(i);
+        }
         let i = self.find(key)?;
         self.last = i;
+        if self.dwell.key.as_ref() == Some(key) {
+            self.dwell_slot = Some(i);
+        }
         Some(i)
     }
 
@@ -481,6 +513,9 @@ impl FastPath {
             let i = self.next;
             self.slots[i] = s;
             self.next = (i + 1) % SLOTS;
+            if self.dwell_slot == Some(i) {
+                self.dwell_slot = None;
+            }
             i
         };
         self.memo = None;
@@ -523,8 +558,10 @@ impl FastPath {
             self.stats.fallbacks += 1;
             return false;
         }
-        let y1 = s.propagate(y, &start, rate0, rate1, noise);
-        let end_core = s.state_core(&y1);
+        // The live rows of the end state (the sense pairs in the jitter's frame), the bound
+        // from them, and only then the state written.
+        let a = s.propagate(y, &start, rate0, rate1, noise);
+        let end_core = s.core_at(|i| a[live_index(i)]);
         let end = s.state_part(&end_core, rate1);
         if !accepted(s.bound.interval(&start, &end, coef)) {
             self.memo = None;
@@ -535,7 +572,12 @@ impl FastPath {
             slot: i,
             core: end_core,
         });
-        *y = y1;
+        for (r, &k) in LIVE_ROWS.iter().enumerate() {
+            y[k] = a[r];
+        }
+        if let Some(z) = noise.filter(|z| z.phase.0 != 0.0) {
+            rotate_sense(y, z.phase, -1.0);
+        }
         self.stats.fast_steps += 1;
         true
     }
@@ -568,6 +610,16 @@ const LIVE_ROWS: [usize; LIVE_LEN] = {
 };
 const _: () = assert!(idx::LOCKIN + 1 == idx::MECH && idx::INT + 2 == idx::HP);
 
+/// The index in a [`Live`] vector of the state `i` (not one of [`HELD`]).
+#[inline(always)]
+const fn live_index(i: usize) -> usize {
+    if i < idx::HP {
+        i
+    } else {
+        i - 2
+    }
+}
+
 /// The states that feed nothing back: the sense pairs, `ψ`, the step integrals and the
 /// lock-in.
 const OUTPUT_ONLY: [usize; 9] = [
@@ -595,15 +647,22 @@ fn accepted(e: f64) -> bool {
     e <= ACCEPT
 }
 
-/// Multiply the sense pairs (filter output and its derivative, and their step integral, each
-/// `I + jQ`) by `e^{±jφ}` (`sign` ±1) given `(sin φ, cos φ)`.
-#[inline]
-fn rotate_sense(y: &mut [f64; N], (sn, cn): (f64, f64), sign: f64) {
+/// The sense pairs: the filter output and its derivative, and their step integral, each
+/// `I + jQ`, by the index of `I`.
+const SENSE_PAIRS: [usize; 3] = [idx::SENSE, idx::SENSE + 2, idx::INT];
+
+/// `(re + j im) e^{±jφ}` (`sign` ±1) given `(sin φ, cos φ)`.
+#[inline(always)]
+fn rotate(re: f64, im: f64, (sn, cn): (f64, f64), sign: f64) -> (f64, f64) {
     let s = sign * sn;
-    for base in [idx::SENSE, idx::SENSE + 2, idx::INT] {
-        let (re, im) = (y[base], y[base + 1]);
-        y[base] = re * cn - im * s;
-        y[base + 1] = im * cn + re * s;
+    (re * cn - im * s, im * cn + re * s)
+}
+
+/// Multiply the [`SENSE_PAIRS`] by `e^{±jφ}` (`sign` ±1) given `(sin φ, cos φ)`.
+#[inline]
+fn rotate_sense(y: &mut [f64; N], phase: (f64, f64), sign: f64) {
+    for base in SENSE_PAIRS {
+        (y[base], y[base + 1]) = rotate(y[base], y[base + 1], phase, sign);
     }
 }
 
@@ -665,10 +724,16 @@ impl Slot {
             1..=4 => live(&bound.m_omega[m - 1]),
             _ => live(&bound.m_rate[m - 5]),
         });
+        let phi_columns = Columns::new(&d.phi, true);
+        let mut unit_mask = [0.0; OUTPUT_ROWS.end - OUTPUT_ROWS.start];
+        for &k in &phi_columns.unit[..phi_columns.n_unit] {
+            unit_mask[k as usize - OUTPUT_ROWS.start] = 1.0;
+        }
         finite.then(|| Slot {
             key: *key,
             y_ref: y_r,
-            phi_columns: Columns::new(&d.phi, true),
+            phi_columns,
+            unit_mask,
             gamma_columns: Columns::new(&gamma, false),
             phi: std::array::from_fn(|k| live(&d.phi[k])),
             base: live(&base),
@@ -706,10 +771,12 @@ impl Slot {
         columns && rest.all(|v| HELD.clone().all(|i| v[i] == 0.0))
     }
 
-    /// The exact step of the linearized system (module docs). The sense filter sees its input
-    /// rotated by the interval's `e^{−jφ_n}` and feeds nothing back, and it is the same filter
-    /// on both lanes, so in the frame `e^{jφ_n}` × its state it is the system without jitter:
-    /// the step rotates the sense pairs in, steps the `φ_n = 0` system, and rotates them back.
+    /// The exact step of the linearized system (module docs): the [`LIVE_ROWS`] of the end
+    /// state, the sense pairs in the frame of the interval's jitter. The sense filter sees its
+    /// input rotated by the interval's `e^{−jφ_n}` and feeds nothing back, and it is the same
+    /// filter on both lanes, so in the frame `e^{jφ_n}` × its state it is the system without
+    /// jitter: the step rotates the sense pairs in and steps the `φ_n = 0` system; the caller
+    /// rotates them back.
     #[inline]
     fn propagate(
         &self,
@@ -718,13 +785,15 @@ impl Slot {
         rate0: f64,
         rate1: f64,
         noise: Option<&IntervalNoise>,
-    ) -> [f64; N] {
-        let mut y0 = *y;
-        let jitter = noise.filter(|z| z.phase.0 != 0.0);
-        if let Some(z) = jitter {
-            rotate_sense(&mut y0, z.phase, 1.0);
+    ) -> Live {
+        let mut x: [f64; N] = std::array::from_fn(|i| y[i] - self.y_ref[i]);
+        if let Some(z) = noise.filter(|z| z.phase.0 != 0.0) {
+            for base in SENSE_PAIRS {
+                let (re, im) = rotate(y[base], y[base + 1], z.phase, 1.0);
+                x[base] = re - self.y_ref[base];
+                x[base + 1] = im - self.y_ref[base + 1];
+            }
         }
-        let x: [f64; N] = std::array::from_fn(|i| y0[i] - self.y_ref[i]);
         // y_r + P₁ f_r + Φ (y₀ − y_r) over the live rows.
         let mut a = self.base;
         add_columns(&mut a, &self.phi, &x, &self.phi_columns);
@@ -766,35 +835,35 @@ impl Slot {
             add_columns(&mut a, &self.gamma, &z.n, &self.gamma_columns);
         }
         // The unit columns (ψ, the step integrals: nothing in the interval depends on them)
-        // land in rows before HELD, whose live index is the state's.
-        for &k in &self.phi_columns.unit[..self.phi_columns.n_unit] {
-            let k = k as usize;
-            a[if k < idx::HP { k } else { k - 2 }] += x[k];
+        // in the OUTPUT_ROWS, before HELD (their live index is the state's), by the mask:
+        // no index computed at run time, so `a` stays in registers.
+        for r in OUTPUT_ROWS {
+            a[r] += self.unit_mask[r - OUTPUT_ROWS.start] * x[r];
         }
-        let mut y1 = y0;
-        for (r, &i) in LIVE_ROWS.iter().enumerate() {
-            y1[i] = a[r];
-        }
-        if let Some(z) = jitter {
-            rotate_sense(&mut y1, z.phase, -1.0);
-        }
-        y1
+        a
     }
 
     /// What the step and its bound need of the state `y` apart from the rate (module docs).
     /// The sense pairs and `ψ` do not enter.
     #[inline(always)]
     fn state_core(&self, y: &[f64; N]) -> StateCore {
+        self.core_at(|i| y[i])
+    }
+
+    /// [`state_core`](Self::state_core) of the state whose component `i` is `y(i)` (the
+    /// drive pair, `z` and the mechanical phasors are read).
+    #[inline(always)]
+    fn core_at(&self, y: impl Fn(usize) -> f64) -> StateCore {
         let b = &self.bound;
         let r = &self.y_ref;
-        let xi = y[idx::DRIVE] - r[idx::DRIVE];
-        let xq = y[idx::DRIVE + 1] - r[idx::DRIVE + 1];
-        let theta = phase_detector(y[idx::DRIVE + 1], y[idx::DRIVE]);
+        let xi = y(idx::DRIVE) - r[idx::DRIVE];
+        let xq = y(idx::DRIVE + 1) - r[idx::DRIVE + 1];
+        let theta = phase_detector(y(idx::DRIVE + 1), y(idx::DRIVE));
         StateCore {
             near: xi * xi + xq * xq <= 0.01 * b.drive_r2,
             e_theta: theta - b.theta_r - (b.grad_theta[0] * xi + b.grad_theta[1] * xq),
-            dw: b.kp * (theta - b.theta_r) + (y[idx::Z] - r[idx::Z]),
-            q: std::array::from_fn(|k| (y[idx::MECH + k] - r[idx::MECH + k]) * b.inv_wq[k]),
+            dw: b.kp * (theta - b.theta_r) + (y(idx::Z) - r[idx::Z]),
+            q: std::array::from_fn(|k| (y(idx::MECH + k) - r[idx::MECH + k]) * b.inv_wq[k]),
         }
     }
 

@@ -587,8 +587,16 @@ impl Gyro {
         // A state decaying to nothing (the drive off) must not cost a hundred times more.
         let _flush = FlushSubnormals::new();
         GyroError::check_positive("step size", h)?;
-        let end_inputs = self.inputs.at(&self.d_inputs, h);
-        end_inputs.validate()?;
+        // The inputs are valid (every way of setting them checks them), so at the step's
+        // end only a ramped one can have left its range.
+        let ramped = self.d_inputs != Inputs::ZERO;
+        let end_inputs = if ramped {
+            let e = self.inputs.at(&self.d_inputs, h);
+            e.validate_ramped(&self.d_inputs)?;
+            e
+        } else {
+            self.inputs
+        };
         if !self.mech_cache_holds(&self.inputs) {
             self.mech_cache = Some(self.mech_for(&self.inputs)?);
         }
@@ -609,7 +617,7 @@ impl Gyro {
             p.cooldown = cooldown0;
             p.stats = stats0;
             self.fast.stats = fast0;
-            self.fast.dwell = dwell0;
+            self.fast.restore_dwell(dwell0);
             self.fast.forget_state();
             if let Some(c) = saved {
                 p.operator = c;
@@ -645,7 +653,7 @@ impl Gyro {
         }
         self.state = y;
         self.time += h;
-        if self.d_inputs != Inputs::ZERO {
+        if ramped {
             self.inputs = end_inputs;
         }
         Ok(())

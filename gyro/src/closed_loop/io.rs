@@ -261,6 +261,17 @@ impl Inputs {
         Ok(())
     }
 
+    /// [`validate`](Self::validate) for the inputs whose derivative in `d` is not zero: the
+    /// end of a step from valid inputs, where only a ramped input can have left its range.
+    pub(super) fn validate_ramped(&self, d: &Inputs) -> Result<(), GyroError> {
+        for ((which, v), dv) in Input::ALL.into_iter().zip(self.values()).zip(d.values()) {
+            if dv != 0.0 {
+                which.check(v)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Check each input derivative is finite; the error names the input.
     pub fn validate_derivatives(&self) -> Result<(), GyroError> {
         for (which, v) in Input::ALL.into_iter().zip(self.values()) {
