@@ -545,6 +545,31 @@ impl FastPath {
             self.stats.fallbacks += 1;
             return false;
         };
+        match self.try_step(i, y, rate0, rate1, noise) {
+            Some(t) => {
+                self.commit(y, t, noise);
+                true
+            }
+            None => {
+                self.memo = None;
+                self.stats.fallbacks += 1;
+                false
+            }
+        }
+    }
+
+    /// The fast step of [`step`](Self::step) with the slot `i`, computed but not taken: its
+    /// end state's live rows and what the next interval needs of it, or `None` where it
+    /// declines. Changes nothing, so a caller may try it before deciding anything else.
+    #[inline(always)]
+    pub(super) fn try_step(
+        &self,
+        i: usize,
+        y: &[f64; N],
+        rate0: f64,
+        rate1: f64,
+        noise: Option<&IntervalNoise>,
+    ) -> Option<Taken> {
         let s = &self.slots[i];
         let coef = noise.map_or((0.0, 0.0), |z| s.bound.noise_factors(&z.n));
         let core = match self.memo {
@@ -554,33 +579,97 @@ impl FastPath {
         let start = s.state_part(&core, rate0);
         // A state far from the reference (or NaN) declines before the step.
         if !accepted(start.e) {
-            self.memo = None;
-            self.stats.fallbacks += 1;
-            return false;
+            return None;
         }
         // The live rows of the end state (the sense pairs in the jitter's frame), the bound
-        // from them, and only then the state written.
+        // from them; the state is written only by `commit`.
         let a = s.propagate(y, &start, rate0, rate1, noise);
         let end_core = s.core_at(|i| a[live_index(i)]);
         let end = s.state_part(&end_core, rate1);
-        if !accepted(s.bound.interval(&start, &end, coef)) {
-            self.memo = None;
-            self.stats.fallbacks += 1;
-            return false;
-        }
-        self.memo = Some(Memo {
+        accepted(s.bound.interval(&start, &end, coef)).then_some(Taken {
             slot: i,
+            live: a,
             core: end_core,
+        })
+    }
+
+    /// Take a step [`try_step`](Self::try_step) computed from `y` (with the same noise).
+    #[inline(always)]
+    pub(super) fn commit(&mut self, y: &mut [f64; N], t: Taken, noise: Option<&IntervalNoise>) {
+        self.memo = Some(Memo {
+            slot: t.slot,
+            core: t.core,
         });
         for (r, &k) in LIVE_ROWS.iter().enumerate() {
-            y[k] = a[r];
+            y[k] = t.live[r];
         }
         if let Some(z) = noise.filter(|z| z.phase.0 != 0.0) {
             rotate_sense(y, z.phase, -1.0);
         }
         self.stats.fast_steps += 1;
-        true
     }
+
+    /// What [`admit`](Self::admit) and then [`slot_of`](Self::slot_of) would say of `key`,
+    /// without counting or remembering anything: `Some` with the slot and whether the
+    /// current run is of `key` when the fast path would be taken with a cached operator,
+    /// `None` otherwise (a wait, or an operator to build). [`admit_planned`](Self::admit_planned)
+    /// then does what the two calls would.
+    #[inline]
+    pub(super) fn plan(&self, key: &Key, exponential_ready: bool) -> Option<Planned> {
+        let same_run = self.dwell.key.as_ref() == Some(key);
+        let count = if same_run {
+            self.dwell.count.saturating_add(1)
+        } else {
+            1
+        };
+        if exponential_ready && count < BUILD_DWELL {
+            return None;
+        }
+        let slot = match self.dwell_slot {
+            Some(i) if same_run => i,
+            _ => self.find(key)?,
+        };
+        Some(Planned { slot, same_run })
+    }
+
+    /// [`admit`](Self::admit) and [`slot_of`](Self::slot_of) of the `key` that
+    /// [`plan`](Self::plan) gave `p` for (nothing changed in between): the slot.
+    #[inline]
+    pub(super) fn admit_planned(&mut self, key: &Key, p: Planned) -> usize {
+        if p.same_run {
+            self.dwell.count = self.dwell.count.saturating_add(1);
+        } else {
+            self.dwell = Dwell {
+                key: Some(*key),
+                count: 1,
+            };
+        }
+        self.last = p.slot;
+        self.dwell_slot = Some(p.slot);
+        p.slot
+    }
+}
+
+/// What [`FastPath::plan`] found.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Planned {
+    slot: usize,
+    same_run: bool,
+}
+
+impl Planned {
+    /// The slot of the operator.
+    pub(super) fn slot(&self) -> usize {
+        self.slot
+    }
+}
+
+/// A fast step computed and accepted but not yet taken ([`FastPath::try_step`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Taken {
+    slot: usize,
+    live: Live,
+    core: StateCore,
 }
 
 /// The rows of the sense pairs, `z`, `ψ` and the step integrals of the sense pair: where

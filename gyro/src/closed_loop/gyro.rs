@@ -583,6 +583,9 @@ impl Gyro {
     /// exponential substep and its operator builds, a fast-path build) during which it ran
     /// out.
     pub fn advance_within(&mut self, h: f64, max_internal_steps: u64) -> Result<(), GyroError> {
+        if let Some(done) = self.advance_fast(h, max_internal_steps) {
+            return done;
+        }
         self.work = Work::steps(max_internal_steps);
         // A state decaying to nothing (the drive off) must not cost a hundred times more.
         let _flush = FlushSubnormals::new();
@@ -629,6 +632,65 @@ impl Gyro {
             return Err(e);
         }
         self.noise = slot;
+        self.state = y;
+        self.finish_step(h, end_inputs, ramped);
+        Ok(())
+    }
+
+    /// The usual step, taken in place: without noise, the whole step one fast-path interval
+    /// with its operator cached and admitted (see [`fast`](super::fast)). `None`, with
+    /// nothing changed, wherever anything else would happen (an error, a wait, a build, a
+    /// decline, the exponential/adaptive path): the general path then takes the step from the
+    /// start. Where this takes it, it does what the general path would, in the same order
+    /// and arithmetic (the same interval key and rates, admission and slot, work, fast
+    /// step, end of step), without the general path's copies and backups for a rollback: it
+    /// decides everything before it changes anything.
+    #[inline]
+    fn advance_fast(&mut self, h: f64, max_internal_steps: u64) -> Option<Result<(), GyroError>> {
+        #[cfg(test)]
+        if tests::GENERAL_ONLY.get() {
+            return None;
+        }
+        if self.noise.is_some() || !(h.is_finite() && h > 0.0) || !self.fast_applies() {
+            return None;
+        }
+        let _flush = FlushSubnormals::new();
+        let ramped = self.d_inputs != Inputs::ZERO;
+        let end_inputs = if ramped {
+            let e = self.inputs.at(&self.d_inputs, h);
+            e.validate_ramped(&self.d_inputs).ok()?;
+            e
+        } else {
+            self.inputs
+        };
+        if !self.mech_cache_holds(&self.inputs) {
+            return None;
+        }
+        let (key, rate0, rate1) = self.interval_key(self.mech_cache.as_ref()?, 0.0, h);
+        let exponential_ready = self.propagator.operator.h == exponential_substeps(h).1;
+        let plan = self.fast.plan(&key, exponential_ready)?;
+        let mut work = Work::steps(max_internal_steps);
+        work.take(FAST_INTERVAL as f64, 0.0).ok()?;
+        let (ye, _) = self.state.split_first_chunk::<ENVELOPE_DIM>()?;
+        let taken = self.fast.try_step(plan.slot(), ye, rate0, rate1, None)?;
+        // Taken: from here on, what the general path does after its decisions.
+        self.work = work;
+        self.fast.admit_planned(&key, plan);
+        if let Some((ye, _)) = self.state.split_first_chunk_mut::<ENVELOPE_DIM>() {
+            self.fast.commit(ye, taken, None);
+        }
+        self.finish_step(h, end_inputs, ramped);
+        #[cfg(test)]
+        tests::QUICK_STEPS.set(tests::QUICK_STEPS.get() + 1);
+        Some(Ok(()))
+    }
+
+    /// The end of a step of length `h` whose state is in place: the phase deviation folded
+    /// into the NCO anchor, the step means of the filtered sense pair, the servo's update,
+    /// the integrals restarted, the clock and (if any was ramped) the inputs moved on.
+    #[inline]
+    fn finish_step(&mut self, h: f64, end_inputs: Inputs, ramped: bool) {
+        let y = &mut self.state;
         // Fold the phase deviation into the anchor; ψ restarts at 0.
         let phi = self.phase_anchor + self.cal.omega_center * h + y[idx::PSI];
         self.phase_anchor = nco_phase_wrap(phi);
@@ -640,7 +702,7 @@ impl Gyro {
         if let Some(d) = self.cal.servo {
             // The servo's integrator on the step's lock-in mean (servo module docs), kept
             // within the tuning-gain input range.
-            let e = y[idx::LOCKIN] / h;
+            let e = self.state[idx::LOCKIN] / h;
             let (lo, hi) = (Input::TuningGain.range().min, Input::TuningGain.range().max);
             let base = self.setting_for(&self.inputs).tuning_gain - self.servo.gain;
             let gain = (self.servo.gain - d.gain * e * h).clamp(lo - base, hi - base);
@@ -649,14 +711,32 @@ impl Gyro {
                 error: e,
                 phase: (self.servo.phase + d.omega_p * h).rem_euclid(TAU),
             };
-            y[idx::LOCKIN] = 0.0;
+            self.state[idx::LOCKIN] = 0.0;
         }
-        self.state = y;
         self.time += h;
         if ramped {
             self.inputs = end_inputs;
         }
-        Ok(())
+    }
+
+    /// The fast path's key of the interval `[τ₀, τ₀ + hs]` of this step, with the rate at
+    /// its ends.
+    #[inline(always)]
+    fn interval_key(&self, cache: &MechCache, tau0: f64, hs: f64) -> (Key, f64, f64) {
+        let (u, d) = (&self.inputs, &self.d_inputs);
+        let (rate0, rate1) = if d.rate == 0.0 {
+            (u.rate, u.rate)
+        } else {
+            (u.rate + d.rate * tau0, u.rate + d.rate * (tau0 + hs))
+        };
+        let key = Key {
+            temperature: u.temperature,
+            setting: cache.setting,
+            drive_voltage: u.drive_voltage,
+            rate_ref: FastPath::rate_ref(0.5 * (rate0 + rate1)),
+            h: hs,
+        };
+        (key, rate0, rate1)
     }
 
     /// The step `[0, h]` as segments: without noise one segment; with noise one per grid
@@ -871,19 +951,7 @@ impl Gyro {
         let Some(cache) = self.mech_cache.as_ref() else {
             return Ok(false);
         };
-        let (u, d) = (&self.inputs, &self.d_inputs);
-        let (rate0, rate1) = if d.rate == 0.0 {
-            (u.rate, u.rate)
-        } else {
-            (u.rate + d.rate * tau0, u.rate + d.rate * (tau0 + hs))
-        };
-        let key = Key {
-            temperature: u.temperature,
-            setting: cache.setting,
-            drive_voltage: u.drive_voltage,
-            rate_ref: FastPath::rate_ref(0.5 * (rate0 + rate1)),
-            h: hs,
-        };
+        let (key, rate0, rate1) = self.interval_key(cache, tau0, hs);
         let noise = held.map(|h| {
             let terms = NoiseTerms::new(&cache.force_l, h, self.cal.scale_factor);
             IntervalNoise::new(&terms, h.phase_sin_cos)
