@@ -34,7 +34,13 @@ const ENVELOPE_SUBSTEP_MAX: f64 = 1e-3;
 const INTEGRATOR_MAX_STEPS: usize = 1_000_000;
 
 /// The exponential substeps of a segment of length `hs`: their number and length.
+#[inline]
 fn exponential_substeps(hs: f64) -> (usize, f64) {
+    // hs ≤ the longest substep: hs / max ≤ 1 (rounding is monotonic), one substep of hs /
+    // 1 = hs, as below, without the libm call.
+    if hs <= ENVELOPE_SUBSTEP_MAX {
+        return (1, hs);
+    }
     let n = (hs / ENVELOPE_SUBSTEP_MAX).ceil().max(1.0);
     (n as usize, hs / n)
 }

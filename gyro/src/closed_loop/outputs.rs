@@ -57,7 +57,10 @@ impl Gyro {
         out.frequency_split = cache.split_hz;
         match self.config.fidelity {
             Fidelity::Envelope => {
-                let pc = self.cal.servo.map_or(0.0, |_| self.servo.phase.cos());
+                let pc = match self.cal.servo {
+                    Some(_) => pilot_cos(self.servo.phase),
+                    None => 0.0,
+                };
                 let (vel, _) = envelope_velocity(mech, &self.inputs, omega, y, noise.force, pc);
                 let (s, c) = nco_sin_cos(self.phase_anchor);
                 let rot = C::new(c, s);
@@ -83,4 +86,11 @@ impl Gyro {
         }
         out
     }
+}
+
+/// `cos` of the servo pilot's phase, out of line: inlined, the compiler computed it on every
+/// call, with or without the servo, and then chose 0 without it.
+#[inline(never)]
+fn pilot_cos(phase: f64) -> f64 {
+    phase.cos()
 }
