@@ -56,6 +56,7 @@ impl Range {
     }
 
     /// Whether `v` lies in the interval (never for NaN).
+    #[inline]
     pub fn contains(&self, v: f64) -> bool {
         let above = if self.min_exclusive {
             v > self.min

@@ -167,13 +167,29 @@ pub(super) struct Dwell {
 }
 
 /// What an operator is for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub(super) struct Key {
     pub(super) temperature: f64,
     pub(super) setting: Setting,
     pub(super) drive_voltage: f64,
     pub(super) rate_ref: f64,
     pub(super) h: f64,
+}
+
+impl PartialEq for Key {
+    /// Every field equal (as `f64 ==`): the derived comparison's result, with the seven
+    /// comparisons combined without a branch each (this runs at every interval).
+    #[inline]
+    fn eq(&self, o: &Key) -> bool {
+        let (a, b) = (&self.setting, &o.setting);
+        (self.temperature == o.temperature)
+            & (a.alpha_in == b.alpha_in)
+            & (a.alpha_out == b.alpha_out)
+            & (a.tuning_gain == b.tuning_gain)
+            & (self.drive_voltage == o.drive_voltage)
+            & (self.rate_ref == o.rate_ref)
+            & (self.h == o.h)
+    }
 }
 
 impl Key {
@@ -614,7 +630,7 @@ impl FastPath {
     /// current run is of `key` when the fast path would be taken with a cached operator,
     /// `None` otherwise (a wait, or an operator to build). [`admit_planned`](Self::admit_planned)
     /// then does what the two calls would.
-    #[inline]
+    #[inline(always)]
     pub(super) fn plan(&self, key: &Key, exponential_ready: bool) -> Option<Planned> {
         let same_run = self.dwell.key.as_ref() == Some(key);
         let count = if same_run {

@@ -474,6 +474,7 @@ impl Gyro {
     }
 
     /// Whether the cached device matrices are those of the inputs `u`.
+    #[inline(always)]
     pub(super) fn mech_cache_holds(&self, u: &Inputs) -> bool {
         self.mech_cache
             .as_ref()
@@ -694,7 +695,7 @@ impl Gyro {
     /// The end of a step of length `h` whose state is in place: the phase deviation folded
     /// into the NCO anchor, the step means of the filtered sense pair, the servo's update,
     /// the integrals restarted, the clock and (if any was ramped) the inputs moved on.
-    #[inline]
+    #[inline(always)]
     fn finish_step(&mut self, h: f64, end_inputs: Inputs, ramped: bool) {
         let y = &mut self.state;
         // Fold the phase deviation into the anchor; ψ restarts at 0.

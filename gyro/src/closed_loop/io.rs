@@ -230,6 +230,7 @@ impl Inputs {
 }
 
 impl Inputs {
+    #[inline(always)]
     pub(super) fn values(&self) -> [f64; 6] {
         [
             self.rate,
@@ -241,6 +242,7 @@ impl Inputs {
         ]
     }
 
+    #[inline(always)]
     pub(super) fn from_values(v: [f64; 6]) -> Self {
         Inputs {
             rate: v[0],
@@ -263,10 +265,24 @@ impl Inputs {
 
     /// [`validate`](Self::validate) for the inputs whose derivative in `d` is not zero: the
     /// end of a step from valid inputs, where only a ramped input can have left its range.
+    #[inline(always)]
     pub(super) fn validate_ramped(&self, d: &Inputs) -> Result<(), GyroError> {
-        for ((which, v), dv) in Input::ALL.into_iter().zip(self.values()).zip(d.values()) {
-            if dv != 0.0 {
-                which.check(v)?;
+        // The ranges as constants: `Input::range` looks them up in the contract table.
+        const _: () = assert!(Input::ALL.len() == 6);
+        const RANGES: [Range; 6] = {
+            let mut r = [Input::ALL[0].range(); 6];
+            let mut i = 1;
+            while i < 6 {
+                r[i] = Input::ALL[i].range();
+                i += 1;
+            }
+            r
+        };
+        let values = self.values().into_iter().zip(d.values()).zip(RANGES);
+        for (i, ((v, dv), range)) in values.enumerate() {
+            if dv != 0.0 && !range.contains(v) {
+                // The same test, with the error that names the input.
+                Input::ALL[i].check(v)?;
             }
         }
         Ok(())
@@ -281,6 +297,7 @@ impl Inputs {
     }
 
     /// `self + d · τ` componentwise.
+    #[inline(always)]
     pub(super) fn at(&self, d: &Inputs, tau: f64) -> Inputs {
         let (a, b) = (self.values(), d.values());
         Inputs::from_values(std::array::from_fn(|i| a[i] + b[i] * tau))
