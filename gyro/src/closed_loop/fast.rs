@@ -373,6 +373,8 @@ struct Memo {
 struct StateCore {
     /// The drive phasor is within a tenth of its length of the reference.
     near: bool,
+    /// The phase detector's output `θ(y)`.
+    theta: f64,
     /// `e_θ` and `δω` (as in [`StatePart`]).
     e_theta: f64,
     dw: f64,
@@ -537,6 +539,13 @@ impl FastPath {
         self.memo = None;
         self.last = i;
         products
+    }
+
+    /// The phase detector's output `θ` at the state the last fast step left, while the state
+    /// has not moved otherwise since (its drive pair is the step's, which is all `θ` reads).
+    #[inline]
+    pub(super) fn theta_memo(&self) -> Option<f64> {
+        self.memo.map(|m| m.core.theta)
     }
 
     /// The caller moved the state otherwise than by [`step`](Self::step) (or rolled it back).
@@ -966,6 +975,7 @@ impl Slot {
         let theta = phase_detector(y(idx::DRIVE + 1), y(idx::DRIVE));
         StateCore {
             near: xi * xi + xq * xq <= 0.01 * b.drive_r2,
+            theta,
             e_theta: theta - b.theta_r - (b.grad_theta[0] * xi + b.grad_theta[1] * xq),
             dw: b.kp * (theta - b.theta_r) + (y(idx::Z) - r[idx::Z]),
             q: std::array::from_fn(|k| (y(idx::MECH + k) - r[idx::MECH + k]) * b.inv_wq[k]),

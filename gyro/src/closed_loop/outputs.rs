@@ -18,7 +18,9 @@ impl Gyro {
         let (is_i, is_q) = (y[idx::SENSE], y[idx::SENSE + 1]);
         // No overflow or underflow at the scale of a current (hypot's guard is not needed).
         let amp = (id_i * id_i + id_q * id_q).sqrt();
-        let theta = Loop::theta(y);
+        // The fast step computed it for its bound, at the drive pair it left.
+        let theta = self.fast.theta_memo().unwrap_or_else(|| Loop::theta(y));
+        debug_assert_eq!(theta.to_bits(), Loop::theta(y).to_bits());
         let mut out = Outputs {
             rate_estimate: (is_i - self.cal.bias_current) / sf,
             quadrature_estimate: is_q / sf,
