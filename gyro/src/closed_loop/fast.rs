@@ -179,7 +179,7 @@ pub(super) struct Key {
 impl PartialEq for Key {
     /// Every field equal (as `f64 ==`): the derived comparison's result, with the seven
     /// comparisons combined without a branch each (this runs at every interval).
-    #[inline]
+    #[inline(always)]
     fn eq(&self, o: &Key) -> bool {
         let (a, b) = (&self.setting, &o.setting);
         (self.temperature == o.temperature)
@@ -1005,7 +1005,7 @@ impl Bound {
     /// `E` of an interval from its ends: the terms bounded as they are at the larger end; the
     /// corrected ones (`e_θ`, `δω δQ`, `δΩ δQ`, held at their start values by the step) by
     /// their change over the interval; the force terms with the interval's `noise_factors`.
-    #[inline]
+    #[inline(always)]
     fn interval(&self, s: &StatePart, e: &StatePart, (n_w, n_r): (f64, f64)) -> f64 {
         let mut corrected = self.a_theta * (e.e_theta - s.e_theta).abs();
         for k in 0..4 {
