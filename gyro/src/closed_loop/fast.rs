@@ -74,9 +74,17 @@
 //! to: with `mode_matching = servo` the pilot varies within every interval and the steps take
 //! the exponential/adaptive path; each build checks that its operator holds them exactly). It
 //! is one product with the loop's 9 columns, the sense pairs' 4 columns over their 8 rows,
-//! `ψ` and the step integrals as unit columns (a state added to itself), nine correction
-//! columns, the rate's two, the noise columns (with noise) and the bound, whose state part is
-//! computed once per grid point. A build is ~170 right-hand-side evaluations (reference,
+//! `ψ` and the step integrals as unit columns (a state added to itself, by a mask over the
+//! sense rows), nine correction columns, the rate's two, the noise columns (with noise) and
+//! the bound, whose state part is computed once per grid point. The sums are held in a local
+//! vector over the live rows that the compiler keeps in registers (no index computed at run
+//! time into it), and the end state is written only once its bound accepts it
+//! ([`FastPath::try_step`] computes, [`FastPath::commit`] takes). Without noise, the usual
+//! communication step is one such interval taken in place by `Gyro::advance_fast`, which
+//! decides everything ([`FastPath::plan`]: the run, the cached slot; the work; the bound)
+//! before it changes anything and otherwise leaves the step to the general path: ~1 050 of
+//! the ~2 170 instructions of the bench's step (`valgrind --tool=callgrind`; the outputs
+//! ~440, the rate sine's two `sin` ~190). A build is ~170 right-hand-side evaluations (reference,
 //! Jacobian, corrections, bound constants, `linearize.rs`) and one `φ` computation on the
 //! block-triangular form (the sense pairs and `ψ` feed nothing back), ~18 µs; a key whose build
 //! failed is remembered. The operators are derived data: rebuilt, bit for bit, from their keys
