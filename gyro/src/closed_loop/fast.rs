@@ -367,6 +367,12 @@ pub(super) struct FastPath {
     /// intervals of a run take it without comparing keys again. Derived data, cleared
     /// whenever the run or the slots change otherwise than here.
     dwell_slot: Option<usize>,
+    /// Set by the quick step (`Gyro::advance_fast`) when [`try_step`](Self::try_step)
+    /// declined the step's one interval with this slot and no noise: the general path's
+    /// [`step`](Self::step) of that same interval (the same state, rates and slot) then
+    /// declines without computing it again. Emptied by that call and after every general
+    /// step.
+    pub(super) known_decline: Option<usize>,
     pub(super) stats: FastStats,
 }
 
@@ -428,6 +434,7 @@ impl FastPath {
             memo: None,
             dwell: Dwell::default(),
             dwell_slot: None,
+            known_decline: None,
             stats: FastStats::default(),
         }
     }
@@ -578,7 +585,13 @@ impl FastPath {
             self.stats.fallbacks += 1;
             return false;
         };
-        match self.try_step(i, y, rate0, rate1, noise) {
+        let known = self.known_decline.take() == Some(i) && noise.is_none();
+        let taken = if known {
+            None
+        } else {
+            self.try_step(i, y, rate0, rate1, noise)
+        };
+        match taken {
             Some(t) => {
                 self.commit(y, t, noise);
                 true

@@ -593,6 +593,13 @@ impl Gyro {
         if let Some(done) = self.advance_fast(h, max_internal_steps) {
             return done;
         }
+        let result = self.advance_general(h, max_internal_steps);
+        self.fast.known_decline = None;
+        result
+    }
+
+    /// [`advance_within`](Self::advance_within) by the general path.
+    fn advance_general(&mut self, h: f64, max_internal_steps: u64) -> Result<(), GyroError> {
         self.work = Work::steps(max_internal_steps);
         // A state decaying to nothing (the drive off) must not cost a hundred times more.
         let _flush = FlushSubnormals::new();
@@ -648,7 +655,8 @@ impl Gyro {
     /// with its operator cached and admitted (see [`fast`](super::fast)). `None`, with
     /// nothing changed, wherever anything else would happen (an error, a wait, a build, a
     /// decline, the exponential/adaptive path): the general path then takes the step from the
-    /// start. Where this takes it, it does what the general path would, in the same order
+    /// start (told of a decline of the fast step it would compute again,
+    /// `FastPath::known_decline`). Where this takes it, it does what the general path would, in the same order
     /// and arithmetic (the same interval key and rates, admission and slot, work, fast
     /// step, end of step), without the general path's copies and backups for a rollback: it
     /// decides everything before it changes anything.
@@ -679,7 +687,14 @@ impl Gyro {
         let mut work = Work::steps(max_internal_steps);
         work.take(FAST_INTERVAL as f64, 0.0).ok()?;
         let (ye, _) = self.state.split_first_chunk::<ENVELOPE_DIM>()?;
-        let taken = self.fast.try_step(plan.slot(), ye, rate0, rate1, None)?;
+        let Some(taken) = self.fast.try_step(plan.slot(), ye, rate0, rate1, None) else {
+            // The general path's fast step of this interval declines too: it need not
+            // compute it again.
+            self.fast.known_decline = Some(plan.slot());
+            #[cfg(test)]
+            tests::KNOWN_DECLINES.set(tests::KNOWN_DECLINES.get() + 1);
+            return None;
+        };
         // Taken: from here on, what the general path does after its decisions.
         self.work = work;
         self.fast.admit_planned(&key, plan);

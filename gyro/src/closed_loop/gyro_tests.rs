@@ -13,6 +13,9 @@ thread_local! {
     pub(super) static GENERAL_ONLY: Cell<bool> = const { Cell::new(false) };
     /// Steps `advance_fast` took on this thread.
     pub(super) static QUICK_STEPS: Cell<u64> = const { Cell::new(0) };
+    /// Steps whose fast step `advance_fast` computed and saw declined (left to the general
+    /// path with `known_decline`).
+    pub(super) static KNOWN_DECLINES: Cell<u64> = const { Cell::new(0) };
 }
 
 /// What one step leaves: its result, the whole saved state (state vector, inputs, clock,
@@ -33,8 +36,8 @@ fn after_step(g: &mut Gyro, h: f64, budget: u64) -> AfterStep {
 }
 
 /// The quick step does, to the bit, what the general step does from the same state: over a
-/// 1 Hz rate sine with its first-order hold (builds, waits and bucket changes included), a
-/// rate step, a temperature ramp and a drive-voltage change (which it leaves to the general
+/// 1 Hz rate sine with its first-order hold (builds, waits and bucket changes included), kicks
+/// of the drive pair that the fast step declines (the decline passed on), a rate step, a temperature ramp and a drive-voltage change (which it leaves to the general
 /// path), changes of the step size, and a budget too small for any step. It is taken for
 /// most steps of the sine (else it would be dead code that costs a check).
 #[test]
@@ -42,6 +45,7 @@ fn quick_step_is_the_general_path() {
     let run = |general: bool| {
         GENERAL_ONLY.set(general);
         QUICK_STEPS.set(0);
+        KNOWN_DECLINES.set(0);
         let mut g = Gyro::new(GyroConfig::default(), Inputs::default()).expect("gyro");
         let mut trace = Vec::new();
         let amp = 10f64.to_radians();
@@ -56,6 +60,16 @@ fn quick_step_is_the_general_path() {
             trace.push(after_step(&mut g, h, u64::MAX));
         }
         let sine_quick = QUICK_STEPS.get();
+        // Kicks of the drive pair (as a disturbance would leave it, the fast path told the
+        // state moved): the fast step declines for a while, and the general path takes over.
+        for _ in 0..4 {
+            g.state[idx::DRIVE] *= 1.05;
+            g.state[idx::DRIVE + 1] += 0.02 * g.state[idx::DRIVE];
+            g.fast.forget_state();
+            for _ in 0..25 {
+                trace.push(after_step(&mut g, h, u64::MAX));
+            }
+        }
         g.set_input(Input::Rate, 0.4).expect("rate step");
         for k in 0..300 {
             let hk = [1e-3, 5e-4, 2e-3][k / 100];
@@ -76,11 +90,12 @@ fn quick_step_is_the_general_path() {
         trace.push(after_step(&mut g, 1e-3, 0));
         trace.push(after_step(&mut g, 1e-3, u64::MAX));
         GENERAL_ONLY.set(false);
-        (trace, sine_quick, QUICK_STEPS.get())
+        (trace, sine_quick, QUICK_STEPS.get(), KNOWN_DECLINES.get())
     };
-    let (general, general_quick, _) = run(true);
-    let (quick, sine_quick, all_quick) = run(false);
+    let (general, general_quick, _, _) = run(true);
+    let (quick, sine_quick, all_quick, declines) = run(false);
     assert_eq!(general_quick, 0);
+    assert!(declines > 0, "no decline passed on to the general path");
     assert!(
         sine_quick > 2000,
         "quick steps over the sine: {sine_quick} of 2500"
