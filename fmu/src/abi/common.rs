@@ -115,6 +115,7 @@ pub unsafe fn instantiate<M: FmuModel>(
                         ),
                     );
                 }
+                registry::remember(c as usize);
                 c as fmi2Component
             }
         }

@@ -26,9 +26,10 @@ const INSTANCE_SALT: u64 = 0x4649_4e53_5441_4e43; // "FINSTANC"
 
 /// The first word of a [`Component`] of model `M`: a live address in the registry is
 /// also checked to be a component of this model (in one process, the registry of a
-/// library with several models, such as this crate's tests, holds them all).
+/// library with several models, such as this crate's tests, holds them all). Odd, so
+/// never the registry's `NO_INSTANCE` (0).
 pub(super) fn instance_tag<M: FmuModel>() -> u64 {
-    fnv1a_64(M::info().model_identifier.as_bytes()) ^ INSTANCE_SALT
+    (fnv1a_64(M::info().model_identifier.as_bytes()) ^ INSTANCE_SALT) | 1
 }
 
 /// What an `fmi2Component` points to.
@@ -100,14 +101,15 @@ impl<M: FmuModel> Component<M> {
 
 /// The component behind `c`, if `c` is a live instance of model `M`: an address the
 /// registry holds (checked without reading through `c`, so a freed or foreign pointer is
-/// never dereferenced), then the model's tag.
+/// never dereferenced; the last instance in one comparison), then the model's tag.
 #[inline(always)]
 pub(super) unsafe fn component<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Component<M>> {
-    if !registry::contains(c as usize) {
+    if !registry::is_live(c as usize) {
         return None;
     }
     // SAFETY: a live component of this library (the registry holds only addresses
-    // returned by `fmi2Instantiate` and not freed), so its first word is readable.
+    // returned by `fmi2Instantiate` and not freed), so its first word is readable; or
+    // the registry's `NO_INSTANCE`, a readable word that is no tag.
     let tag = unsafe { ptr::read(c as *const u64) };
     if tag != instance_tag::<M>() {
         return None;

@@ -28,8 +28,33 @@
 //! What it cannot do: tell a freed pointer from a new instance that the allocator placed
 //! at the same address (then the call acts on the new instance, which is live memory).
 //! That is the caller's bug, and it never reads freed memory.
+//!
+//! # The last instance
+//! In front of the table sits a one-entry cache, [`is_live`]: the address of one live
+//! instance (the last one instantiated, or, when that one is freed, the next one a lookup
+//! finds), so the usual importer, which drives one instance, is checked with one load and
+//! one comparison and no hash. It is written only by `fmi2Instantiate`, by
+//! `fmi2FreeInstance` and by a lookup that finds it empty, never on a hit, so threads
+//! that each drive their own instance do not contend for its cache line.
+//!
+//! * Empty, it holds the address of [`NO_INSTANCE`], a word of this library that is no
+//!   instance's tag: a caller passing that address gets past the cache to the tag check
+//!   (which reads a valid word and refuses it), so no address value means "empty".
+//! * A free tombstones the address in the table first, then empties the cache if it holds
+//!   the address. A writer of the cache stores the address, then looks it up in the table
+//!   again, and empties the cache if it is not live any more. With a sequentially
+//!   consistent fence between the two steps on both sides, one of them sees the other: a
+//!   freed address never stays in the cache.
+//! * As for the table itself, only a call that races with the free of its own instance
+//!   (a caller's bug: an instance is used by one thread at a time, and the free is a call
+//!   on it) can get past the check while the instance is being freed.
+//!
+//! A generation counter bumped by every instantiation and free, stored next to the
+//! cached address, would do the same but cannot be read together with the address in one
+//! load; clearing the entry on free needs no second word.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::ptr;
+use std::sync::atomic::{fence, AtomicPtr, AtomicUsize, Ordering};
 
 const SLOTS_LOG2: u32 = 14;
 const SLOTS: usize = 1 << SLOTS_LOG2;
@@ -49,6 +74,83 @@ static REGISTRY: Registry = Registry {
     slots: [const { AtomicUsize::new(EMPTY) }; SLOTS],
     live: AtomicUsize::new(0),
 };
+
+/// What the cache of the last instance holds when it holds none: a readable word that is
+/// no instance's tag (tags are hashes of a model identifier with a salt, never 0).
+pub(super) static NO_INSTANCE: u64 = 0;
+
+/// The address of one live instance, or of [`NO_INSTANCE`] (see the module docs). On a
+/// cache line of its own: it is read by every call, written rarely.
+#[repr(align(64))]
+struct Last(AtomicPtr<u64>);
+
+static LAST: Last = Last(AtomicPtr::new(ptr::addr_of!(NO_INSTANCE).cast_mut()));
+
+#[inline(always)]
+fn no_instance() -> *mut u64 {
+    ptr::addr_of!(NO_INSTANCE).cast_mut()
+}
+
+/// Whether `addr` is a live instance, or the address of [`NO_INSTANCE`] (which the caller's
+/// tag check refuses): the cache of the last instance (one load), then the table
+/// ([`contains`]). Loads only, unless the cache is empty and the table has `addr`.
+#[inline(always)]
+pub(super) fn is_live(addr: usize) -> bool {
+    let last = LAST.0.load(Ordering::Acquire);
+    if addr == last as usize {
+        return true;
+    }
+    if !contains(addr) {
+        return false;
+    }
+    if last == no_instance() {
+        refill(addr);
+    }
+    true
+}
+
+/// Fill the empty cache with the live `addr` (unless another thread filled it first).
+#[cold]
+#[inline(never)]
+fn refill(addr: usize) {
+    if LAST
+        .0
+        .compare_exchange(
+            no_instance(),
+            addr as *mut u64,
+            Ordering::SeqCst,
+            Ordering::SeqCst,
+        )
+        .is_ok()
+    {
+        recheck(addr);
+    }
+}
+
+/// After storing `addr` in the cache: look it up in the table again and take it out of
+/// the cache if it was freed meanwhile (the other half of the fence pair in [`remove`]).
+fn recheck(addr: usize) {
+    fence(Ordering::SeqCst);
+    if !contains(addr) {
+        forget(addr);
+    }
+}
+
+/// Put the live `addr` (just inserted) in the cache of the last instance.
+pub(super) fn remember(addr: usize) {
+    LAST.0.store(addr as *mut u64, Ordering::SeqCst);
+    recheck(addr);
+}
+
+/// Empty the cache if it holds `addr`.
+fn forget(addr: usize) {
+    let _ = LAST.0.compare_exchange(
+        addr as *mut u64,
+        no_instance(),
+        Ordering::SeqCst,
+        Ordering::SeqCst,
+    );
+}
 
 /// The first slot of `addr`'s probe sequence (Fibonacci hashing of the address without
 /// its always-zero alignment bits).
@@ -130,6 +232,10 @@ pub(super) fn remove(addr: usize) -> bool {
                     .is_ok();
                 if won {
                     REGISTRY.live.fetch_sub(1, Ordering::AcqRel);
+                    // Tombstoned first: a writer of the cache that stored `addr` before
+                    // this fence is seen here, one that stores it after sees the tombstone.
+                    fence(Ordering::SeqCst);
+                    forget(addr);
                 }
                 return won;
             }
@@ -174,6 +280,50 @@ mod tests {
         }
         assert!(all.iter().all(|&a| !contains(a)));
         assert!(!contains(0) && !contains(1) && !remove(0));
+    }
+
+    #[test]
+    fn the_last_instance_is_live_until_freed_and_others_are_found_in_the_table() {
+        // Far from the real components and from the addresses of the other tests.
+        let (a, b) = (0x3000_0000_0000usize, 0x3000_0000_1000usize);
+        assert!(!is_live(a) && !is_live(b));
+        assert!(insert(a) && insert(b));
+        remember(a);
+        assert!(is_live(a));
+        // A second instance, not the cached one, is found in the table.
+        assert!(is_live(b));
+        // Freeing the cached instance takes it out of the cache: refused at once.
+        assert!(remove(a));
+        assert!(!is_live(a) && !contains(a));
+        assert!(is_live(b), "the other instance is still live");
+        // Remembering an address that was freed meanwhile leaves it out of the cache.
+        remember(a);
+        assert!(!is_live(a));
+        assert!(remove(b));
+        assert!(!is_live(b));
+    }
+
+    #[test]
+    fn a_freed_address_never_stays_live_while_others_come_and_go() {
+        let threads: Vec<_> = (0..4usize)
+            .map(|t| {
+                std::thread::spawn(move || {
+                    for round in 0..2000usize {
+                        let a = 0x4000_0000_0000 + ((t * 1_000_003 + round * 64) << 3);
+                        assert!(insert(a));
+                        if round % 2 == 0 {
+                            remember(a);
+                        }
+                        assert!(is_live(a));
+                        assert!(remove(a));
+                        assert!(!is_live(a), "freed, yet live");
+                    }
+                })
+            })
+            .collect();
+        for t in threads {
+            assert!(t.join().is_ok());
+        }
     }
 
     #[test]

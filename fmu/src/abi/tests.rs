@@ -377,3 +377,56 @@ fn calls_on_a_freed_or_foreign_pointer_are_refused_unread() {
         }
     }
 }
+
+#[test]
+fn the_cached_last_instance_and_the_others_are_checked_alike() {
+    let a = Live::new();
+    let b = Live::new();
+    // `b` is the last instantiated; `a` is found in the table. Both answer, alternately.
+    for k in 0..4 {
+        let x = f64::from(k);
+        assert_eq!(a.set(U, x), OK);
+        assert_eq!(b.set(U, -x), OK);
+        assert_eq!(a.get(U), (OK, x));
+        assert_eq!(b.get(U), (OK, -x));
+    }
+    assert_eq!(a.step(0.0, 0.1), OK);
+    assert_eq!(b.step(0.0, 0.1), OK);
+    // Freeing the cached instance: its pointer is refused from then on, the other works.
+    let cb = b.c;
+    drop(b);
+    let (x, mut out) = (1.0, 0.0);
+    // SAFETY: the layer must refuse the freed pointer without reading through it.
+    unsafe {
+        assert_eq!(set_real::<Echo>(cb, &U, 1, &x), ERROR);
+        assert_eq!(get_real::<Echo>(cb, &U, 1, &mut out), ERROR);
+        assert_eq!(do_step::<Echo>(cb, 0.1, 0.1, fmi2True), ERROR);
+    }
+    assert_eq!(a.step(0.1, 0.1), OK);
+    assert_eq!(a.get(U), (OK, 3.0));
+    // Freed too (the cache may have been filled with it again by a lookup): refused.
+    let ca = a.c;
+    drop(a);
+    // SAFETY: as above.
+    unsafe {
+        assert_eq!(get_real::<Echo>(ca, &U, 1, &mut out), ERROR);
+        assert_eq!(do_step::<Echo>(ca, 0.2, 0.1, fmi2True), ERROR);
+    }
+}
+
+#[test]
+fn the_empty_cache_marker_is_no_instance() {
+    let _live = Live::new();
+    let marker = ptr::addr_of!(registry::NO_INSTANCE)
+        .cast_mut()
+        .cast::<std::ffi::c_void>();
+    let (x, mut out) = (1.0, 0.0);
+    // SAFETY: the marker is a readable word that is no instance's tag: refused.
+    unsafe {
+        assert_eq!(set_real::<Echo>(marker, &U, 1, &x), ERROR);
+        assert_eq!(get_real::<Echo>(marker, &U, 1, &mut out), ERROR);
+        assert_eq!(do_step::<Echo>(marker, 0.0, 0.1, fmi2True), ERROR);
+        free_instance::<Echo>(marker);
+    }
+    assert_eq!(registry::NO_INSTANCE, 0, "the marker was not written");
+}
