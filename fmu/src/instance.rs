@@ -35,6 +35,9 @@ pub(crate) struct Clock {
     pub(crate) time: f64,
     pub(crate) start_time: f64,
     pub(crate) stop_time: Option<f64>,
+    /// The latest end time a step may reach, [`end_limit`] of `stop_time`: derived, set
+    /// with it (not saved in a serialized state).
+    pub(crate) end_limit: f64,
     pub(crate) last_successful_time: f64,
     pub(crate) terminated: bool,
 }
@@ -46,8 +49,28 @@ impl Clock {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            end_limit: f64::MAX,
             last_successful_time: 0.0,
             terminated: false,
+        }
+    }
+}
+
+/// The latest end time of a step with the stop time `stop`: the largest finite number
+/// without one, else `stop` plus its slack (capped to the largest finite number; NaN for
+/// a NaN stop time, which no end time passes). `end <= end_limit(stop)` is the two
+/// conditions `end` finite (for an `end` that is not -inf) and `end` not beyond the stop
+/// time in one comparison.
+pub(crate) fn end_limit(stop: Option<f64>) -> f64 {
+    match stop {
+        None => f64::MAX,
+        Some(stop) => {
+            let limit = stop + slack(stop);
+            if limit > f64::MAX {
+                f64::MAX
+            } else {
+                limit
+            }
         }
     }
 }
@@ -383,6 +406,7 @@ impl<M: FmuModel> Instance<M> {
         self.clock.time = start_time;
         self.clock.last_successful_time = start_time;
         self.clock.stop_time = stop_time;
+        self.clock.end_limit = end_limit(stop_time);
         Ok(())
     }
 
@@ -549,21 +573,19 @@ impl<M: FmuModel> Instance<M> {
         Some(self.step(t, h))
     }
 
-    /// The conditions of [`step_arguments`](Self::step_arguments) in four float comparisons
-    /// (each false for a NaN); only a rejected step pays for finding out which one failed.
-    /// The others follow: `t` is finite (an infinite `t` makes `t + h` infinite or not
-    /// later than `t`), so `t + h > t` means `h > 0`, and `t + h` finite means `h` finite.
+    /// The conditions of [`step_arguments`](Self::step_arguments) in three float
+    /// comparisons (each false for a NaN); only a rejected step pays for finding out which
+    /// one failed. The others follow: `t` is finite (an infinite `t` makes `t + h` infinite
+    /// or not later than `t`), so `t + h > t` means `h > 0`, and `t + h` finite means `h`
+    /// finite. `t` at the instance time exactly (the usual call: the importer's time is
+    /// the sum of the same steps) is one comparison, any other `t` is checked against the
+    /// slack; `t + h` finite and not beyond the stop time is one comparison with the
+    /// clock's [`end_limit`] (`end > t` excludes an `end` of -inf).
     #[inline(always)]
     fn step_accepted(&self, t: f64, h: f64) -> bool {
         let now = self.clock.time;
         let end = t + h;
-        (t - now).abs() <= slack(now)
-            && end > t
-            && end <= f64::MAX
-            && self
-                .clock
-                .stop_time
-                .is_none_or(|stop| end <= stop + slack(stop))
+        (t == now || (t - now).abs() <= slack(now)) && end > t && end <= self.clock.end_limit
     }
 
     /// The step of `fmi2DoStep(t, h)`, its arguments checked: the model's step, then its

@@ -21,7 +21,7 @@
 
 use crate::error::{FmiError, SerializedStateError as E};
 use crate::hash::fnv1a_64;
-use crate::instance::{Clock, Instance};
+use crate::instance::{end_limit, Clock, Instance};
 use crate::model::{FmuModel, StateReader, StateWriter};
 use crate::state::{FmiState, Function};
 use crate::status::ModelError;
@@ -161,11 +161,15 @@ impl<M: FmuModel> Instance<M> {
         let state = FmiState::from_u8(state_byte)
             .filter(|s| RESTORABLE.contains(s))
             .ok_or(bad(E::InstanceState(state_byte)))?;
+        let time = p.f64().map_err(corrupt)?;
+        let start_time = p.f64().map_err(corrupt)?;
+        let stop_time = p.opt_f64().map_err(corrupt)?;
         let clock = Clock {
             state,
-            time: p.f64().map_err(corrupt)?,
-            start_time: p.f64().map_err(corrupt)?,
-            stop_time: p.opt_f64().map_err(corrupt)?,
+            time,
+            start_time,
+            stop_time,
+            end_limit: end_limit(stop_time),
             last_successful_time: p.f64().map_err(corrupt)?,
             terminated: p.bool().map_err(corrupt)?,
         };

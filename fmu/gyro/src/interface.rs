@@ -184,17 +184,12 @@ impl FmuModel for EigenGyro {
 
     #[inline]
     fn do_step(&mut self, t: f64, h: f64, _log: &mut ModelLog<'_>) -> Result<(), ModelError> {
-        let Some(g) = self.gyro.as_mut() else {
-            return Err(ModelError::Other("do_step before initialization".into()));
-        };
-        match g.advance_within(h, self.max_internal_steps as u64) {
-            Ok(()) => {
-                // The layer checks them next, and an importer reads them.
-                let o = g.outputs();
-                self.cache_outputs(o);
-                Ok(())
-            }
-            Err(e) => Err(step_failed(t, h, e)),
+        // The outputs are cached at the end: the layer checks them next, and an importer
+        // reads them.
+        match self.advance(h) {
+            Some(Ok(())) => Ok(()),
+            Some(Err(e)) => Err(step_failed(t, h, e)),
+            None => Err(not_initialized()),
         }
     }
 
@@ -288,6 +283,12 @@ impl FmuModel for EigenGyro {
         self.refresh();
         Ok(())
     }
+}
+
+#[cold]
+#[inline(never)]
+fn not_initialized() -> ModelError {
+    ModelError::Other("do_step before initialization".into())
 }
 
 #[cold]

@@ -23,6 +23,9 @@ pub struct EigenGyro {
     outputs: Cell<Outputs>,
     /// Whether `outputs` are those of the current state and inputs.
     outputs_fresh: Cell<bool>,
+    /// Whether the sum of the real `outputs` is finite ([`sum_is_finite`]), found out on
+    /// the value before it is cached ([`cache`](Self::cache), the one writer of both).
+    outputs_sum_finite: Cell<bool>,
     /// The budget of one `fmi2DoStep` (the parameter `max_internal_steps`).
     pub(crate) max_internal_steps: i32,
 }
@@ -41,6 +44,7 @@ impl EigenGyro {
             gyro: None,
             outputs: Cell::new(Outputs::default()),
             outputs_fresh: Cell::new(false),
+            outputs_sum_finite: Cell::new(true),
             max_internal_steps: DEFAULT_MAX_INTERNAL_STEPS,
         }
     }
@@ -49,22 +53,65 @@ impl EigenGyro {
     #[inline]
     pub(crate) fn outputs(&self) -> Outputs {
         if !self.outputs_fresh.get() {
-            self.outputs.set(
-                self.gyro
-                    .as_ref()
-                    .map_or_else(Outputs::default, Gyro::outputs),
-            );
-            self.outputs_fresh.set(true);
+            self.compute_outputs();
         }
         // Inlined into each getter, this copy is a load of the one field it reads.
         self.outputs.get()
     }
 
+    /// Compute and cache the outputs (out of line: a get after a step reads the outputs the
+    /// step cached; only the first get after an input set comes here).
+    #[cold]
+    #[inline(never)]
+    fn compute_outputs(&self) {
+        self.cache(
+            self.gyro
+                .as_ref()
+                .map_or_else(Outputs::default, Gyro::outputs),
+        );
+    }
+
+    /// Cache `o`, the outputs of the current state and inputs, with whether their sum is
+    /// finite (read from `o` before it is stored, not from the cache after).
+    #[inline(always)]
+    fn cache(&self, o: Outputs) {
+        self.outputs_sum_finite.set(sum_is_finite(&o));
+        self.outputs.set(o);
+        self.outputs_fresh.set(true);
+    }
+
     /// Whether every Real output is finite: each is a field of [`Outputs`] (computed once
-    /// per step and input change, as the next get would), so one look at them tells.
+    /// per step and input change, as the next get would), so one look at them tells. The
+    /// look is [`sum_is_finite`] (one sum, taken when they were cached), and
+    /// [`Outputs::all_finite`] only when the sum is not finite (an output that is not, or
+    /// finite outputs whose sum overflows).
     #[inline]
     pub(crate) fn outputs_finite(&self) -> bool {
+        if !self.outputs_fresh.get() {
+            self.compute_outputs();
+        }
+        self.outputs_sum_finite.get() || self.each_output_finite()
+    }
+
+    /// [`Outputs::all_finite`] of the outputs, out of line: only when their sum is not
+    /// finite.
+    #[cold]
+    #[inline(never)]
+    fn each_output_finite(&self) -> bool {
         self.outputs().all_finite()
+    }
+
+    /// Advance the initialized gyro by `h` within the step budget and cache its outputs
+    /// at the end; `None` before initialization.
+    #[inline]
+    pub(crate) fn advance(&mut self, h: f64) -> Option<Result<(), gyro::GyroError>> {
+        let g = self.gyro.as_mut()?;
+        if let Err(e) = g.advance_within(h, self.max_internal_steps as u64) {
+            return Some(Err(e));
+        }
+        let o = g.outputs();
+        self.cache(o);
+        Some(Ok(()))
     }
 
     /// The inputs in effect (the gyro's after initialization, the staged ones before).
@@ -73,14 +120,6 @@ impl EigenGyro {
         self.gyro
             .as_ref()
             .map_or(self.config.inputs, |g| *g.inputs())
-    }
-
-    /// Cache `o`, the outputs of the current state and inputs (computed by the caller,
-    /// which had the gyro at hand: a step, whose outputs the layer checks right after).
-    #[inline]
-    pub(crate) fn cache_outputs(&self, o: Outputs) {
-        self.outputs.set(o);
-        self.outputs_fresh.set(true);
     }
 
     /// Forget the cached outputs (the state or an input changed).
@@ -155,6 +194,45 @@ impl EigenGyro {
             },
         }
     }
+}
+
+/// Whether the sum of the real outputs is finite, which it is only when each of them is:
+/// an infinity makes it infinite or NaN, a NaN makes it NaN (finite outputs whose sum
+/// overflows make it infinite too: [`Outputs::all_finite`] then tells). The destructuring
+/// names every field, so an output added to the struct does not compile until it is
+/// placed here, as a number summed or a flag left out.
+#[inline]
+pub(crate) fn sum_is_finite(o: &Outputs) -> bool {
+    let Outputs {
+        rate_estimate,
+        quadrature_estimate,
+        rate_estimate_mean,
+        i_drive,
+        i_sense,
+        i_drive_amplitude,
+        i_sense_inphase,
+        i_sense_quadrature,
+        drive_frequency,
+        frequency_split,
+        pll_locked: _,
+        servo_state,
+        servo_tuning_gain,
+        servo_error,
+    } = *o;
+    // Two running sums of alternate fields (in declaration order, which is how they lie
+    // in memory): two independent chains, which the compiler may pack into one vector.
+    let (mut a, mut b) = (rate_estimate, quadrature_estimate);
+    a += rate_estimate_mean;
+    b += i_drive;
+    a += i_sense;
+    b += i_drive_amplitude;
+    a += i_sense_inphase;
+    b += i_sense_quadrature;
+    a += drive_frequency;
+    b += frequency_split;
+    a += servo_state;
+    b += servo_tuning_gain;
+    (a + b + servo_error).is_finite()
 }
 
 /// A refused value, with the library's reason (which names the variable and its range).
@@ -237,15 +315,15 @@ mod tests {
             servo_tuning_gain: f64::NAN,
             servo_error: f64::NAN,
         };
-        m.outputs.set(nan);
-        m.outputs_fresh.set(true);
+        m.cache(nan);
         for v in &VARIABLES {
             if let (fmu::types::Causality::Output, fmu::Kind::Real(r)) = (v.causality, &v.kind) {
                 assert!((r.get)(&m).is_nan(), "{} does not read Outputs", v.name);
             }
         }
+        assert!(!m.outputs_finite());
         let fine = Outputs::default();
-        m.outputs.set(fine);
+        m.cache(fine);
         assert!(m.outputs_finite());
         let fields: [fn(&mut Outputs) -> &mut f64; 13] = [
             |o| &mut o.rate_estimate,
@@ -263,10 +341,24 @@ mod tests {
             |o| &mut o.servo_error,
         ];
         for field in fields {
-            let mut o = fine;
-            *field(&mut o) = f64::INFINITY;
-            m.outputs.set(o);
-            assert!(!m.outputs_finite());
+            for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                let mut o = fine;
+                *field(&mut o) = bad;
+                assert!(!sum_is_finite(&o));
+                m.cache(o);
+                assert!(!m.outputs_finite());
+            }
         }
+        // Finite outputs whose sum overflows: the sum is not finite, each output is.
+        let mut huge = fine;
+        for field in fields {
+            *field(&mut huge) = f64::MAX;
+        }
+        assert!(!sum_is_finite(&huge) && huge.all_finite());
+        m.cache(huge);
+        assert!(
+            m.outputs_finite(),
+            "finite outputs whose sum overflows are finite"
+        );
     }
 }
