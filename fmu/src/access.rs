@@ -23,6 +23,10 @@ use crate::state::Function;
 use crate::status::ModelError;
 use crate::variable::{Access, Kind, Setter, StrGetter, StrSetter, Variable};
 
+/// A Real's setter and the derivative hook to call with `0.0` after it
+/// ([`Instance::real_setter`]).
+pub(crate) type RealSetter<M> = (Setter<M, f64>, Option<fn(&mut M, f64)>);
+
 /// Up to this many values per set call are handled without allocation.
 const SMALL_SET: usize = 16;
 
@@ -76,17 +80,16 @@ impl<M: FmuModel> Instance<M> {
         }
     }
 
-    /// [`get_real`](Self::get_real) of the one value `vr` when it succeeds: the state
-    /// allows the call, `vr` is a Real and its value is finite. `None` when any of that
-    /// fails, with nothing changed (a getter only reads): `get_real` then tells why. The
-    /// ABI's path for the usual call, inlined into it.
+    /// The getter of [`get_real`](Self::get_real) of the one value `vr` when the state
+    /// allows the call and `vr` is a Real; `None` otherwise, with nothing read:
+    /// `get_real` then tells why. The ABI's path for the usual call, inlined into it,
+    /// calls the getter on [`model`](Self::model) and checks the value finite.
     #[inline(always)]
-    pub(crate) fn get_real_one(&self, vr: u32) -> Option<f64> {
+    pub(crate) fn real_getter(&self, vr: u32) -> Option<fn(&M) -> f64> {
         if !Function::GetReal.allowed().contains(self.clock.state) {
             return None;
         }
-        let x = (self.table.real(vr)?.get)(&self.model);
-        x.is_finite().then_some(x)
+        Some(self.table.real(vr)?.get)
     }
 
     /// The error of the non-finite value `x` of the Real `vr` (out of line).
@@ -228,19 +231,21 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// [`set_real`](Self::set_real) of the one value `x` for `vr` when every check passes
-    /// (the state allows the call and the variable to be set, `x` is finite and within
-    /// its bounds): the setter's result. `None` when a check fails, with nothing changed:
-    /// `set_real` then tells why. The ABI's path for the usual call, inlined into it.
+    /// The setter of [`set_real`](Self::set_real) of the one value `x` for `vr`, and the
+    /// derivative hook to call with `0.0` after it succeeds, when every check passes (the
+    /// state allows the call and the variable to be set, `x` is finite and within its
+    /// bounds). `None` when a check fails, with nothing changed: `set_real` then tells
+    /// why. The ABI's path for the usual call, inlined into it, calls them on the model
+    /// as `set_real` does ([`apply_real`]: a setter's error is
+    /// [`model_error`]`(SetReal, ..)`).
     #[inline(always)]
-    pub(crate) fn set_real_one(&mut self, vr: u32, x: f64) -> Option<Result<(), FmiError>> {
+    pub(crate) fn real_setter(&self, vr: u32, x: f64) -> Option<RealSetter<M>> {
         let r = self.table.real(vr)?;
         if !(r.set_in.contains(self.clock.state) && r.admits(x)) {
             return None;
         }
         // `set_in` is empty for a variable without a setter.
-        let set = r.set?;
-        Some(apply_real(&mut self.model, set, r.clear_derivative, x))
+        Some((r.set?, r.clear_derivative))
     }
 
     /// The shape of `fmi2SetInteger`/`Boolean`/`String`, all values or none (see the

@@ -20,9 +20,11 @@ pub(crate) struct RealSlot<M: 'static> {
     /// The input-derivative hook to call with `0.0` when the input is set: none when the
     /// setter clears the derivative itself ([`RealVar::setter_clears_derivative`]).
     pub(crate) clear_derivative: Option<fn(&mut M, f64)>,
-    /// The lower bound (`-inf` when the variable has none).
+    /// The lower bound, at least the lowest finite number (which it is when the variable
+    /// has none).
     pub(crate) lo: f64,
-    /// The upper bound (`inf` when the variable has none).
+    /// The upper bound, at most the largest finite number (which it is when the variable
+    /// has none).
     pub(crate) hi: f64,
     /// The states in which `fmi2SetReal` may set it: those `fmi2SetReal` may be called in
     /// and the variable's own ([`StateMask::settable`]), empty without a setter.
@@ -48,18 +50,19 @@ impl<M: 'static> RealSlot<M> {
             } else {
                 r.set_derivative
             },
-            lo: r.min.unwrap_or(f64::NEG_INFINITY),
-            hi: r.max.unwrap_or(f64::INFINITY),
+            lo: r.min.map_or(f64::MIN, |lo| lo.max(f64::MIN)),
+            hi: r.max.map_or(f64::MAX, |hi| hi.min(f64::MAX)),
             set_in,
             index,
         }
     }
 
-    /// Whether `x` is finite and within the bounds (one test for the usual value; which
-    /// check failed is found out by the caller's general path).
+    /// Whether `x` is finite and within the bounds (which check failed is found out by the
+    /// caller's general path). Two comparisons: the bounds are finite, so `lo <= x <= hi`
+    /// excludes both infinities, and NaN fails every comparison.
     #[inline(always)]
     pub(crate) fn admits(&self, x: f64) -> bool {
-        x.abs() <= f64::MAX && x >= self.lo && x <= self.hi
+        x >= self.lo && x <= self.hi
     }
 }
 
@@ -107,6 +110,24 @@ mod tests {
         assert!(s.set_in.contains(FmiState::Instantiated));
         assert!(s.set_in.contains(FmiState::InitializationMode));
         assert!(!s.set_in.contains(FmiState::StepComplete));
+
+        // Bounds on one side only: the other side still refuses its infinity.
+        let above = Variable::<M>::real("a", |m| m.0)
+            .input()
+            .set_real(set)
+            .start(0.0)
+            .min(-1.0);
+        let s = slot(&above);
+        assert!(s.admits(-1.0) && s.admits(f64::MAX));
+        assert!(!s.admits(f64::INFINITY) && !s.admits(-1.5) && !s.admits(f64::NAN));
+        let below = Variable::<M>::real("b", |m| m.0)
+            .input()
+            .set_real(set)
+            .start(0.0)
+            .max(2.0);
+        let s = slot(&below);
+        assert!(s.admits(2.0) && s.admits(f64::MIN));
+        assert!(!s.admits(f64::NEG_INFINITY) && !s.admits(2.5) && !s.admits(f64::NAN));
 
         let output = Variable::<M>::real("y", |m| m.0).output();
         assert_eq!(slot(&output).set_in, StateMask::EMPTY);

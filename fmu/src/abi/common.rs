@@ -8,15 +8,15 @@ use std::ptr;
 
 use super::guard::{
     c_str, c_text, call_logger, caught, component, failed, free_snapshot, instance_tag,
-    new_snapshot, null_arg, slice, slice_mut, snapshot, with_instance, Component,
+    new_snapshot, null_arg, quick_component, slice, slice_mut, snapshot, with_instance, Component,
 };
 use super::registry;
 use super::types::*;
-use crate::error::FmiError;
+use crate::error::{model_error, FmiError};
 use crate::instance::Instance;
 use crate::model::FmuModel;
 use crate::state::Function;
-use crate::status::{LogMessage, Status};
+use crate::status::{LogMessage, ModelError, Status};
 
 /// Up to this many Booleans per `fmi2GetBoolean` are converted without allocation.
 const SMALL_GET: usize = 16;
@@ -212,9 +212,13 @@ pub unsafe fn reset<M: FmuModel>(c: fmi2Component) -> fmi2Status {
 /// `fmi2GetReal`.
 ///
 /// The usual call, one value that can be read, takes an inline path: the instance check
-/// of every export, then [`Instance::get_real_one`] in `catch_unwind`, without the general
-/// path's frame. Every other call, and one whose value cannot be read (state, value
-/// reference, a value that is not finite), goes the general way, which says why.
+/// of every export (the quick one, [`quick_component`]), the state and value reference
+/// ([`Instance::real_getter`]), the getter in `catch_unwind` and its value checked
+/// finite, without the general path's frame. A value that is not finite ends as the
+/// general path ends it ([`get_real_not_finite`]); every other call, and one that fails
+/// a check before the getter, goes the general way, which says why.
+///
+/// [`Instance::real_getter`]: crate::instance::Instance
 #[inline(always)]
 pub unsafe fn get_real<M: FmuModel>(
     c: fmi2Component,
@@ -224,22 +228,49 @@ pub unsafe fn get_real<M: FmuModel>(
 ) -> fmi2Status {
     if nvr == 1 && !vr.is_null() && !value.is_null() {
         // SAFETY: see `component`.
-        if let Some(comp) = unsafe { component::<M>(c) } {
+        if let Some(comp) = unsafe { quick_component::<M>(c) } {
             // SAFETY: non-null, and the caller promises `nvr` = 1 element.
             let vr0 = unsafe { *vr };
-            match catch_unwind(AssertUnwindSafe(|| comp.inst.get_real_one(vr0))) {
-                Ok(Some(x)) => {
+            if let Some(get) = comp.inst.real_getter(vr0) {
+                return match catch_unwind(AssertUnwindSafe(|| get(comp.inst.model()))) {
+                    // Finite (written out: one mask and one comparison).
+                    Ok(x) if x.abs() <= f64::MAX => {
+                        // SAFETY: as `vr`.
+                        unsafe { *value = x };
+                        fmi2Status::fmi2OK
+                    }
                     // SAFETY: as `vr`.
-                    unsafe { *value = x };
-                    return fmi2Status::fmi2OK;
-                }
-                Ok(None) => {}
-                Err(payload) => return caught(comp, payload),
+                    Ok(x) => unsafe { get_real_not_finite(comp, vr0, x, value) },
+                    Err(payload) => caught(comp, payload),
+                };
             }
         }
     }
     // SAFETY: forwarded.
     unsafe { get_real_any::<M>(c, vr, nvr, value) }
+}
+
+/// The end of [`get_real`]'s inline path whose value `x` of the Real `vr` is not finite,
+/// as the general path ends it: `x` left in `*value`, the error (`fmi2Error`, naming the
+/// variable) recorded and logged.
+///
+/// # Safety
+/// `value` valid for one write.
+#[cold]
+#[inline(never)]
+unsafe fn get_real_not_finite<M: FmuModel>(
+    comp: &mut Component<M>,
+    vr: fmi2ValueReference,
+    x: fmi2Real,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: the caller's.
+    unsafe { *value = x };
+    let f = Function::GetReal;
+    match catch_unwind(AssertUnwindSafe(|| comp.inst.non_finite_at(f, vr, x))) {
+        Ok(e) => failed(comp, e),
+        Err(payload) => caught(comp, payload),
+    }
 }
 
 /// `fmi2GetReal`, every case.
@@ -341,8 +372,11 @@ pub unsafe fn get_string<M: FmuModel>(
 /// `fmi2SetReal`.
 ///
 /// The usual call, one value that passes every check, takes an inline path as
-/// [`get_real`] does: [`Instance::set_real_one`] (the setter's own failure is recorded as
-/// in the general path). Every other call goes the general way.
+/// [`get_real`] does: the checks ([`Instance::real_setter`]), then the setter and the
+/// derivative hook in `catch_unwind`; a setter's refusal ends as the general path ends
+/// it ([`setter_refused`]). Every other call goes the general way.
+///
+/// [`Instance::real_setter`]: crate::instance::Instance
 #[inline(always)]
 pub unsafe fn set_real<M: FmuModel>(
     c: fmi2Component,
@@ -352,19 +386,36 @@ pub unsafe fn set_real<M: FmuModel>(
 ) -> fmi2Status {
     if nvr == 1 && !vr.is_null() && !value.is_null() {
         // SAFETY: see `component`.
-        if let Some(comp) = unsafe { component::<M>(c) } {
+        if let Some(comp) = unsafe { quick_component::<M>(c) } {
             // SAFETY: non-null, and the caller promises `nvr` = 1 element each.
             let (vr0, x) = unsafe { (*vr, *value) };
-            match catch_unwind(AssertUnwindSafe(|| comp.inst.set_real_one(vr0, x))) {
-                Ok(Some(Ok(()))) => return fmi2Status::fmi2OK,
-                Ok(Some(Err(e))) => return failed(comp, e),
-                Ok(None) => {}
-                Err(payload) => return caught(comp, payload),
+            if let Some((set, clear_derivative)) = comp.inst.real_setter(vr0, x) {
+                let model = &mut comp.inst.model;
+                return match catch_unwind(AssertUnwindSafe(|| {
+                    set(model, x)?;
+                    if let Some(d) = clear_derivative {
+                        d(model, 0.0);
+                    }
+                    Ok(())
+                })) {
+                    Ok(Ok(())) => fmi2Status::fmi2OK,
+                    Ok(Err(e)) => setter_refused(comp, e),
+                    Err(payload) => caught(comp, payload),
+                };
             }
         }
     }
     // SAFETY: forwarded.
     unsafe { set_real_any::<M>(c, vr, nvr, value) }
+}
+
+/// The end of [`set_real`]'s inline path whose setter refused the value, as the general
+/// path ends it: the setter's error as `fmi2SetReal`'s recorded (`fmi2Discard` for a
+/// refused value, the instance where it was) and logged.
+#[cold]
+#[inline(never)]
+fn setter_refused<M: FmuModel>(comp: &mut Component<M>, e: ModelError) -> fmi2Status {
+    failed(comp, model_error(Function::SetReal, e))
 }
 
 /// `fmi2SetReal`, every case.

@@ -5,7 +5,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::guard::{
-    c_text, caught, component, failed, null_arg, slice, succeeded, with_instance, Component,
+    c_text, caught, failed, null_arg, quick_component, slice, succeeded, with_instance, Component,
 };
 use super::types::*;
 use crate::error::FmiError;
@@ -63,7 +63,7 @@ pub unsafe fn do_step<M: FmuModel>(
 ) -> fmi2Status {
     let (t, h) = (current_communication_point, communication_step_size);
     // SAFETY: see `component`.
-    if let Some(comp) = unsafe { component::<M>(c) } {
+    if let Some(comp) = unsafe { quick_component::<M>(c) } {
         match catch_unwind(AssertUnwindSafe(|| comp.inst.do_step_quick(t, h))) {
             Ok(Some(Ok(()))) if !comp.inst.has_messages() => return fmi2Status::fmi2OK,
             Ok(Some(Ok(()))) => return succeeded(comp),

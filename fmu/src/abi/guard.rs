@@ -107,6 +107,30 @@ pub(super) unsafe fn component<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a 
     if !registry::is_live(c as usize) {
         return None;
     }
+    // SAFETY: as `tagged` requires.
+    unsafe { tagged(c) }
+}
+
+/// [`component`] for the exports' inline paths: `c` found live without a call (the cached
+/// last instance, or its home slot in the registry: [`registry::is_live_quick`]), then
+/// the tag. `None` when that does not find it; the general path then looks further.
+#[inline(always)]
+pub(super) unsafe fn quick_component<'a, M: FmuModel>(
+    c: fmi2Component,
+) -> Option<&'a mut Component<M>> {
+    if !registry::is_live_quick(c as usize) {
+        return None;
+    }
+    // SAFETY: as `tagged` requires.
+    unsafe { tagged(c) }
+}
+
+/// The component behind `c` if its tag is model `M`'s.
+///
+/// # Safety
+/// `c` is in the registry, or is the registry's `NO_INSTANCE`.
+#[inline(always)]
+unsafe fn tagged<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Component<M>> {
     // SAFETY: a live component of this library (the registry holds only addresses
     // returned by `fmi2Instantiate` and not freed), so its first word is readable; or
     // the registry's `NO_INSTANCE`, a readable word that is no tag.

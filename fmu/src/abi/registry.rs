@@ -109,6 +109,18 @@ pub(super) fn is_live(addr: usize) -> bool {
     true
 }
 
+/// Whether `addr` is the cached last instance or in its home slot of the table (a live
+/// instance, or the address of [`NO_INSTANCE`], which the caller's tag check refuses),
+/// with loads and comparisons only and no call: the check of the exports' inline paths,
+/// whose callers then keep their arguments in registers. `false` says nothing; the
+/// complete lookup ([`is_live`], which also refills the empty cache) is the general
+/// path's.
+#[inline(always)]
+pub(super) fn is_live_quick(addr: usize) -> bool {
+    addr == LAST.0.load(Ordering::Acquire) as usize
+        || (addr > TOMBSTONE && REGISTRY.slots[home(addr) & MASK].load(Ordering::Acquire) == addr)
+}
+
 /// Fill the empty cache with the live `addr` (unless another thread filled it first).
 #[cold]
 #[inline(never)]
