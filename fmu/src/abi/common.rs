@@ -17,6 +17,7 @@ use crate::instance::Instance;
 use crate::model::FmuModel;
 use crate::state::Function;
 use crate::status::{LogMessage, ModelError, Status};
+use crate::variable::Setter;
 
 /// Up to this many Booleans per `fmi2GetBoolean` are converted without allocation.
 const SMALL_GET: usize = 16;
@@ -390,12 +391,13 @@ pub unsafe fn set_real<M: FmuModel>(
             // SAFETY: non-null, and the caller promises `nvr` = 1 element each.
             let (vr0, x) = unsafe { (*vr, *value) };
             if let Some((set, clear_derivative)) = comp.inst.real_setter(vr0, x) {
+                if let Some(d) = clear_derivative {
+                    return set_and_clear(comp, set, d, x);
+                }
                 let model = &mut comp.inst.model;
+                // The `?` ends the setter's result where it is: no copy on the way.
                 return match catch_unwind(AssertUnwindSafe(|| {
                     set(model, x)?;
-                    if let Some(d) = clear_derivative {
-                        d(model, 0.0);
-                    }
                     Ok(())
                 })) {
                     Ok(Ok(())) => fmi2Status::fmi2OK,
@@ -407,6 +409,28 @@ pub unsafe fn set_real<M: FmuModel>(
     }
     // SAFETY: forwarded.
     unsafe { set_real_any::<M>(c, vr, nvr, value) }
+}
+
+/// The end of [`set_real`]'s inline path for a variable with a derivative hook to call
+/// after its setter (out of line: across the setter's call, the inline path then keeps
+/// the instance alone): `set`, then, if it succeeds, `d` with `0.0`, in `catch_unwind`.
+#[inline(never)]
+fn set_and_clear<M: FmuModel>(
+    comp: &mut Component<M>,
+    set: Setter<M, f64>,
+    d: fn(&mut M, f64),
+    x: f64,
+) -> fmi2Status {
+    let model = &mut comp.inst.model;
+    match catch_unwind(AssertUnwindSafe(|| {
+        set(model, x)?;
+        d(model, 0.0);
+        Ok(())
+    })) {
+        Ok(Ok(())) => fmi2Status::fmi2OK,
+        Ok(Err(e)) => setter_refused(comp, e),
+        Err(payload) => caught(comp, payload),
+    }
 }
 
 /// The end of [`set_real`]'s inline path whose setter refused the value, as the general
