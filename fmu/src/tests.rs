@@ -898,6 +898,54 @@ fn fmu_state_get_set_and_serialize_replay_bit_identically() {
     assert_eq!(run(&mut q), first);
 }
 
+/// The end limit of a step: the largest finite number without a stop time, the stop time
+/// and its slack with one (capped to the largest finite number), NaN for a NaN.
+#[test]
+fn the_end_limit_is_the_stop_time_and_its_slack() {
+    use crate::instance::end_limit;
+    assert_eq!(end_limit(None), f64::MAX);
+    assert_eq!(end_limit(Some(10.0)), 10.0 + 1e3 * f64::EPSILON * 10.0);
+    assert_eq!(end_limit(Some(0.5)), 0.5 + 1e3 * f64::EPSILON);
+    assert_eq!(end_limit(Some(f64::MAX)), f64::MAX);
+    assert!(end_limit(Some(f64::NAN)).is_nan());
+}
+
+/// The stop time (and the end limit the clock derives from it for the step's quick test)
+/// goes with the clock: through `fmi2Reset`, `fmi2SetFMUstate` and a serialized state.
+#[test]
+fn the_stop_time_limits_steps_after_reset_restore_and_deserialization() {
+    let beyond = |p: &mut Instance<Probe>, t: f64| {
+        matches!(p.do_step(t, 10.5), Err(FmiError::InvalidArgument { .. }))
+    };
+    let mut p = running();
+    p.do_step(0.0, 0.5).unwrap();
+    let snap = p.get_fmu_state().unwrap();
+    let bytes = p
+        .serialize_fmu_state(Function::SerializeFmuState, &snap)
+        .unwrap();
+    assert!(beyond(&mut p, 0.5), "stop time 10");
+    // Reset: no stop time, any step.
+    p.reset().unwrap();
+    p.setup_experiment(None, 0.0, None).unwrap();
+    p.enter_initialization_mode().unwrap();
+    p.exit_initialization_mode().unwrap();
+    p.do_step(0.0, 0.5).unwrap();
+    let free = p.get_fmu_state().unwrap();
+    assert!(!beyond(&mut p, 0.5), "no stop time after the reset");
+    // The saved state brings its stop time back, the other one takes it away again.
+    p.set_fmu_state(&snap).unwrap();
+    assert!(beyond(&mut p, 0.5), "stop time 10 restored");
+    p.set_fmu_state(&free).unwrap();
+    assert!(!beyond(&mut p, 0.5), "no stop time restored");
+    // So does the serialized state.
+    let mut q = probe();
+    let restored = q.deserialize_fmu_state(&bytes).unwrap();
+    q.set_fmu_state(&restored).unwrap();
+    assert!(beyond(&mut q, 0.5), "stop time 10 deserialized");
+    q.do_step(0.5, 9.5).unwrap();
+    assert_eq!(q.time(), 10.0, "up to the stop time");
+}
+
 #[test]
 fn corrupt_truncated_and_foreign_serialized_states_are_rejected() {
     let mut p = running();
