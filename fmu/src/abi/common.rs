@@ -213,10 +213,10 @@ pub unsafe fn reset<M: FmuModel>(c: fmi2Component) -> fmi2Status {
 /// `fmi2GetReal`.
 ///
 /// The usual call, one value that can be read, takes an inline path: the instance check
-/// of every export (the quick one, [`quick_component`]), the state and value reference
+/// of every export (the quick one, `quick_component`), the state and value reference
 /// ([`Instance::real_getter`]), the getter in `catch_unwind` and its value checked
 /// finite, without the general path's frame. A value that is not finite ends as the
-/// general path ends it ([`get_real_not_finite`]); every other call, and one that fails
+/// general path ends it (`get_real_not_finite`); every other call, and one that fails
 /// a check before the getter, goes the general way, which says why.
 ///
 /// [`Instance::real_getter`]: crate::instance::Instance
@@ -375,7 +375,7 @@ pub unsafe fn get_string<M: FmuModel>(
 /// The usual call, one value that passes every check, takes an inline path as
 /// [`get_real`] does: the checks ([`Instance::real_setter`]), then the setter and the
 /// derivative hook in `catch_unwind`; a setter's refusal ends as the general path ends
-/// it ([`setter_refused`]). Every other call goes the general way.
+/// it (`setter_refused`). Every other call goes the general way.
 ///
 /// [`Instance::real_setter`]: crate::instance::Instance
 #[inline(always)]

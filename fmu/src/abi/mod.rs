@@ -11,8 +11,11 @@
 //! status; its messages go to the FMI logger as `logger(env, name, status, category,
 //! "%s", text)` — the text is never a format string. The usual calls of the stepping loop
 //! (`fmi2GetReal` and `fmi2SetReal` of one value, `fmi2DoStep` in `stepComplete` with
-//! logging off) run inline in their export with the same pointer check and `catch_unwind`
-//! and end a failure the way the guard does; anything else they hand to the guard.
+//! logging off) run inline in their export with the pointer check's quick half (the
+//! cached last instance or the address's home slot in the registry, then the tag:
+//! `guard::quick_component`), the same checks of state and arguments and
+//! `catch_unwind`, and end a failure the way the guard does; anything else, including a
+//! pointer the quick half does not find, they hand to the guard.
 //!
 //! This is the only module of the crate with `unsafe` code. Its obligations are the C
 //! caller's: pointers are either NULL or valid for the lengths passed, strings are

@@ -30,14 +30,14 @@
 //! That is the caller's bug, and it never reads freed memory.
 //!
 //! # The last instance
-//! In front of the table sits a one-entry cache, [`is_live`]: the address of one live
+//! In front of the table sits a one-entry cache, `is_live`: the address of one live
 //! instance (the last one instantiated, or, when that one is freed, the next one a lookup
 //! finds), so the usual importer, which drives one instance, is checked with one load and
 //! one comparison and no hash. It is written only by `fmi2Instantiate`, by
 //! `fmi2FreeInstance` and by a lookup that finds it empty, never on a hit, so threads
 //! that each drive their own instance do not contend for its cache line.
 //!
-//! * Empty, it holds the address of [`NO_INSTANCE`], a word of this library that is no
+//! * Empty, it holds the address of `NO_INSTANCE`, a word of this library that is no
 //!   instance's tag: a caller passing that address gets past the cache to the tag check
 //!   (which reads a valid word and refuses it), so no address value means "empty".
 //! * A free tombstones the address in the table first, then empties the cache if it holds
@@ -48,6 +48,8 @@
 //! * As for the table itself, only a call that races with the free of its own instance
 //!   (a caller's bug: an instance is used by one thread at a time, and the free is a call
 //!   on it) can get past the check while the instance is being freed.
+//! * The exports' inline paths look at the cache and the home slot only
+//!   (`is_live_quick`, no call, so no refill); the general path does the rest.
 //!
 //! A generation counter bumped by every instantiation and free, stored next to the
 //! cached address, would do the same but cannot be read together with the address in one
@@ -79,7 +81,7 @@ static REGISTRY: Registry = Registry {
 /// no instance's tag (tags are hashes of a model identifier with a salt, never 0).
 pub(super) static NO_INSTANCE: u64 = 0;
 
-/// The address of one live instance, or of [`NO_INSTANCE`] (see the module docs). On a
+/// The address of one live instance, or of `NO_INSTANCE` (see the module docs). On a
 /// cache line of its own: it is read by every call, written rarely.
 #[repr(align(64))]
 struct Last(AtomicPtr<u64>);
@@ -91,7 +93,7 @@ fn no_instance() -> *mut u64 {
     ptr::addr_of!(NO_INSTANCE).cast_mut()
 }
 
-/// Whether `addr` is a live instance, or the address of [`NO_INSTANCE`] (which the caller's
+/// Whether `addr` is a live instance, or the address of `NO_INSTANCE` (which the caller's
 /// tag check refuses): the cache of the last instance (one load), then the table
 /// ([`contains`]). Loads only, unless the cache is empty and the table has `addr`.
 #[inline(always)]
@@ -110,10 +112,10 @@ pub(super) fn is_live(addr: usize) -> bool {
 }
 
 /// Whether `addr` is the cached last instance or in its home slot of the table (a live
-/// instance, or the address of [`NO_INSTANCE`], which the caller's tag check refuses),
+/// instance, or the address of `NO_INSTANCE`, which the caller's tag check refuses),
 /// with loads and comparisons only and no call: the check of the exports' inline paths,
 /// whose callers then keep their arguments in registers. `false` says nothing; the
-/// complete lookup ([`is_live`], which also refills the empty cache) is the general
+/// complete lookup (`is_live`, which also refills the empty cache) is the general
 /// path's.
 #[inline(always)]
 pub(super) fn is_live_quick(addr: usize) -> bool {
