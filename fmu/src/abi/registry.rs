@@ -318,6 +318,31 @@ mod tests {
     }
 
     #[test]
+    fn the_quick_check_finds_the_cached_address_and_home_slots_only() {
+        // Two addresses with one home slot: the first takes it, the second the next slot.
+        let base = 0x5000_0000_0000usize;
+        let h = home(base);
+        let Some(other) = (1..200_000usize)
+            .map(|k| base + 8 * k)
+            .find(|&a| home(a) == h)
+        else {
+            panic!("a colliding address");
+        };
+        assert!(!is_live_quick(base) && !is_live_quick(other));
+        assert!(insert(base) && insert(other));
+        assert!(is_live_quick(base), "in its home slot");
+        assert!(is_live(other), "live, one slot further");
+        remember(other);
+        assert!(is_live_quick(other), "cached");
+        assert!(remove(other));
+        assert!(!is_live_quick(other) && !is_live(other));
+        assert!(remove(base));
+        assert!(!is_live_quick(base));
+        // NULL and the markers are never live (an empty slot holds 0, a freed one 1).
+        assert!(!is_live_quick(0) && !is_live_quick(1));
+    }
+
+    #[test]
     fn a_freed_address_never_stays_live_while_others_come_and_go() {
         let threads: Vec<_> = (0..4usize)
             .map(|t| {
