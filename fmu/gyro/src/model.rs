@@ -232,7 +232,10 @@ pub(crate) fn sum_is_finite(o: &Outputs) -> bool {
     b += frequency_split;
     a += servo_state;
     b += servo_tuning_gain;
-    (a + b + servo_error).is_finite()
+    let sum = a + b + servo_error;
+    // `0 · sum` is 0 for a finite sum and NaN for an infinite or NaN one (a test of it
+    // compiles to fewer instructions than `is_finite`'s).
+    !(0.0 * sum).is_nan()
 }
 
 /// A refused value, with the library's reason (which names the variable and its range).
