@@ -234,8 +234,9 @@ pub unsafe fn get_real<M: FmuModel>(
             let vr0 = unsafe { *vr };
             if let Some(get) = comp.inst.real_getter(vr0) {
                 return match catch_unwind(AssertUnwindSafe(|| get(comp.inst.model()))) {
-                    // Finite (written out: one mask and one comparison).
-                    Ok(x) if x.abs() <= f64::MAX => {
+                    // Finite: `0 · x` is 0, not NaN (fewer instructions than
+                    // `is_finite`'s test).
+                    Ok(x) if !(0.0 * x).is_nan() => {
                         // SAFETY: as `vr`.
                         unsafe { *value = x };
                         fmi2Status::fmi2OK

@@ -302,6 +302,16 @@ fn a_value_that_is_not_finite_is_not_returned_and_a_step_to_it_is_refused() {
     assert_eq!(e.set(U, 8.0), OK);
     assert_eq!(e.step(0.0, 0.1), ERROR, "outputs not finite after the step");
     assert!(e.message().1.contains("`y`"));
+    // An infinite value (p · u overflows) as well, either sign.
+    for u in [2.0, -2.0] {
+        let e = Live::new();
+        assert_eq!(e.set(P, f64::MAX), OK);
+        assert_eq!(e.set(U, u), OK);
+        let (s, y) = e.get(Y);
+        assert_eq!(s, ERROR, "y = {y}");
+        assert!(y.is_infinite());
+        assert!(e.message().1.contains("`y`"));
+    }
 }
 
 #[test]
