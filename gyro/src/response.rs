@@ -38,8 +38,40 @@
 
 use crate::device::Resonator;
 use crate::error::GyroError;
+use faer::dyn_stack::MemStack;
+use faer::linalg::lu::partial_pivoting::{factor, solve as lu_solve};
 use faer::linalg::solvers::Solve;
-use faer::{c64, Mat};
+use faer::{c64, Conj, Mat, MatMut, MatRef};
+use std::mem::MaybeUninit;
+
+/// Largest number of modes [`Resonator::solve`] factors in stack buffers.
+const SMALL: usize = 4;
+/// Bytes of stack scratch offered to faer's LU (it needs none for such sizes; more, and the
+/// solve takes the heap path).
+const SCRATCH_BYTES: usize = 512;
+
+/// `max |d_ij|`.
+fn max_norm(d: MatRef<'_, c64>) -> f64 {
+    let mut scale = 0.0f64;
+    for j in 0..d.ncols() {
+        for i in 0..d.nrows() {
+            scale = scale.max(d[(i, j)].norm());
+        }
+    }
+    scale
+}
+
+/// Every pivot (the diagonal of `u`) finite and above rounding of `scale`, else singular.
+fn pivots_ok(u: MatRef<'_, c64>, scale: f64, omega: f64) -> Result<(), GyroError> {
+    let n = u.nrows();
+    for i in 0..n {
+        let p = u[(i, i)].norm();
+        if !(p.is_finite() && p > 16.0 * f64::EPSILON * scale * n as f64) {
+            return Err(GyroError::Singular { omega });
+        }
+    }
+    Ok(())
+}
 
 /// Steady-state response to one volt of drive at one frequency.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,15 +100,15 @@ impl Resonator {
     /// `D(ω, Ω) = K − ω² M + jω (C + Ω G)`.
     pub fn dynamic_stiffness(&self, omega: f64, rate: f64) -> Mat<c64> {
         let n = self.dim();
-        Mat::from_fn(n, n, |i, j| {
-            c64::new(
-                self.stiffness[(i, j)] - omega * omega * self.mass[(i, j)],
-                omega * (self.damping[(i, j)] + rate * self.coriolis[(i, j)]),
-            )
-        })
+        Mat::from_fn(n, n, |i, j| self.stiffness_entry(omega, rate, i, j))
     }
 
     /// Solve `D(ω, Ω) X = f`, with a pivot check (singular within rounding is an error).
+    ///
+    /// faer's LU with partial pivoting; for up to [`SMALL`] modes (every device here has
+    /// two) factored in place in buffers on the stack, the same routines and arithmetic as
+    /// `Mat::partial_piv_lu` without its heap allocations (the calibration's bisection of the
+    /// drive resonance solves some forty of these).
     pub fn solve(&self, omega: f64, rate: f64, force: &[c64]) -> Result<Vec<c64>, GyroError> {
         let n = self.dim();
         if force.len() != n {
@@ -86,24 +118,88 @@ impl Resonator {
                 got: force.len(),
             });
         }
+        if n <= SMALL {
+            if let Some(x) = self.solve_small(omega, rate, force) {
+                return x;
+            }
+        }
+        self.solve_heap(omega, rate, force)
+    }
+
+    /// [`solve`](Self::solve) with faer's owned LU (any size; `force` of length `n`).
+    fn solve_heap(&self, omega: f64, rate: f64, force: &[c64]) -> Result<Vec<c64>, GyroError> {
+        let n = self.dim();
         let d = self.dynamic_stiffness(omega, rate);
-        let mut scale = 0.0f64;
-        for j in 0..n {
-            for i in 0..n {
-                scale = scale.max(d[(i, j)].norm());
-            }
-        }
+        let scale = max_norm(d.as_ref());
         let lu = d.partial_piv_lu();
-        let u = lu.U();
-        for i in 0..n {
-            let p = u[(i, i)].norm();
-            if !(p.is_finite() && p > 16.0 * f64::EPSILON * scale * n as f64) {
-                return Err(GyroError::Singular { omega });
-            }
-        }
+        pivots_ok(lu.U(), scale, omega)?;
         let mut x = Mat::from_fn(n, 1, |i, _| force[i]);
         lu.solve_in_place(x.as_mut());
         Ok((0..n).map(|i| x[(i, 0)]).collect())
+    }
+
+    /// [`solve`](Self::solve) for `n ≤ SMALL` in stack buffers (`None` if faer asked for more
+    /// scratch than the buffer holds: then the general path).
+    fn solve_small(
+        &self,
+        omega: f64,
+        rate: f64,
+        force: &[c64],
+    ) -> Option<Result<Vec<c64>, GyroError>> {
+        let n = self.dim();
+        let mut a = [c64::new(0.0, 0.0); SMALL * SMALL];
+        let mut d = MatMut::from_column_major_slice_mut(&mut a[..n * n], n, n);
+        for j in 0..n {
+            for i in 0..n {
+                d[(i, j)] = self.stiffness_entry(omega, rate, i, j);
+            }
+        }
+        let scale = max_norm(d.as_ref());
+        let par = faer::get_global_parallelism();
+        let factor_req = factor::lu_in_place_scratch::<usize, c64>(n, n, par, Default::default());
+        let solve_req = lu_solve::solve_in_place_scratch::<usize, c64>(n, 1, par);
+        let mut scratch = [MaybeUninit::<u8>::uninit(); SCRATCH_BYTES];
+        if factor_req.unaligned_bytes_required() > SCRATCH_BYTES
+            || solve_req.unaligned_bytes_required() > SCRATCH_BYTES
+        {
+            return None;
+        }
+        let (mut fwd, mut bwd) = ([0usize; SMALL], [0usize; SMALL]);
+        let (_, perm) = factor::lu_in_place(
+            d.as_mut(),
+            &mut fwd[..n],
+            &mut bwd[..n],
+            par,
+            MemStack::new(&mut scratch),
+            Default::default(),
+        );
+        if let Err(e) = pivots_ok(d.as_ref(), scale, omega) {
+            return Some(Err(e));
+        }
+        let mut x = [c64::new(0.0, 0.0); SMALL];
+        x[..n].copy_from_slice(force);
+        let rhs = MatMut::from_column_major_slice_mut(&mut x[..n], n, 1);
+        // The factors in place: the unit lower solve reads the strict lower part, the upper
+        // solve the upper part and the diagonal, as of `split_LU`'s separate factors.
+        lu_solve::solve_in_place_with_conj(
+            d.as_ref(),
+            d.as_ref(),
+            perm,
+            Conj::No,
+            rhs,
+            par,
+            MemStack::new(&mut scratch),
+        );
+        Some(Ok(x[..n].to_vec()))
+    }
+
+    /// Entry `(i, j)` of `D(ω, Ω)`.
+    #[inline]
+    fn stiffness_entry(&self, omega: f64, rate: f64, i: usize, j: usize) -> c64 {
+        c64::new(
+            self.stiffness[(i, j)] - omega * omega * self.mass[(i, j)],
+            omega * (self.damping[(i, j)] + rate * self.coriolis[(i, j)]),
+        )
     }
 
     /// Response to one volt of drive at `ω` (rad/s) and constant rate `Ω` (rad/s).
@@ -318,4 +414,66 @@ where
         }
     }
     Ok(0.5 * (a + b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::{Gyroscope, Setting};
+    use crate::params::DeviceParams;
+
+    /// The stack path of `solve` is faer's owned LU to the bit: the default device at the
+    /// fabricated and at a tuned, rotated setting, over frequencies around and at its
+    /// resonances, rates, and forces on either mode; and a singular `D` is the same error.
+    #[test]
+    fn stack_solve_is_the_owned_lu() {
+        let g = Gyroscope::new(DeviceParams::default()).expect("device");
+        let model = g.model(300.0).expect("model");
+        let tuned = Setting {
+            alpha_in: 0.9,
+            alpha_out: 1.1,
+            tuning_gain: 0.01,
+        };
+        for setting in [Setting::FABRICATED, tuned] {
+            let r = model.resonator(&setting).expect("resonator");
+            let w0 = (r.stiffness[(0, 0)] / r.mass[(0, 0)]).sqrt();
+            let forces = [
+                vec![c64::new(1.0, 0.0), c64::new(0.0, 0.0)],
+                vec![c64::new(0.3, -0.2), c64::new(-1.5, 0.7)],
+            ];
+            for k in -50..=50 {
+                let w = w0 * (1.0 + k as f64 * 2e-5);
+                for rate in [0.0, 0.37, -2.0] {
+                    for f in &forces {
+                        let a = r.solve_small(w, rate, f).expect("stack path taken");
+                        let b = r.solve_heap(w, rate, f);
+                        match (a, b) {
+                            (Ok(a), Ok(b)) => {
+                                let bits = |v: &[c64]| -> Vec<(u64, u64)> {
+                                    v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
+                                };
+                                assert_eq!(bits(&a), bits(&b), "w {w}, rate {rate}");
+                            }
+                            (a, b) => panic!("w {w}, rate {rate}: {a:?} vs {b:?}"),
+                        }
+                    }
+                }
+            }
+        }
+        let mut r = model.resonator(&Setting::FABRICATED).expect("resonator");
+        r.stiffness.fill(0.0);
+        r.mass.fill(0.0);
+        r.damping.fill(0.0);
+        r.coriolis.fill(0.0);
+        let f = [c64::new(1.0, 0.0), c64::new(0.0, 0.0)];
+        let small = r.solve_small(1.0, 0.0, &f).expect("stack path taken");
+        assert!(
+            matches!(small, Err(GyroError::Singular { .. })),
+            "{small:?}"
+        );
+        assert!(matches!(
+            r.solve_heap(1.0, 0.0, &f),
+            Err(GyroError::Singular { .. })
+        ));
+    }
 }
