@@ -196,43 +196,20 @@ impl EigenGyro {
     }
 }
 
-/// Whether the sum of the real outputs is finite, which it is only when each of them is:
-/// an infinity makes it infinite or NaN, a NaN makes it NaN (finite outputs whose sum
-/// overflows make it infinite too: [`Outputs::all_finite`] then tells). The destructuring
-/// names every field, so an output added to the struct does not compile until it is
-/// placed here, as a number summed or a flag left out.
+/// Whether the sum of the real outputs ([`Outputs::reals`]) is finite, which it is only
+/// when each of them is: an infinity makes it infinite or NaN, a NaN makes it NaN (finite
+/// outputs whose sum overflows make it infinite too: [`Outputs::all_finite`] then tells).
 #[inline]
 pub(crate) fn sum_is_finite(o: &Outputs) -> bool {
-    let Outputs {
-        rate_estimate,
-        quadrature_estimate,
-        rate_estimate_mean,
-        i_drive,
-        i_sense,
-        i_drive_amplitude,
-        i_sense_inphase,
-        i_sense_quadrature,
-        drive_frequency,
-        frequency_split,
-        pll_locked: _,
-        servo_state,
-        servo_tuning_gain,
-        servo_error,
-    } = *o;
-    // Two running sums of alternate fields (in declaration order, which is how they lie
+    let r = o.reals();
+    // Two running sums of alternate outputs (in declaration order, which is how they lie
     // in memory): two independent chains, which the compiler may pack into one vector.
-    let (mut a, mut b) = (rate_estimate, quadrature_estimate);
-    a += rate_estimate_mean;
-    b += i_drive;
-    a += i_sense;
-    b += i_drive_amplitude;
-    a += i_sense_inphase;
-    b += i_sense_quadrature;
-    a += drive_frequency;
-    b += frequency_split;
-    a += servo_state;
-    b += servo_tuning_gain;
-    let sum = a + b + servo_error;
+    let (mut a, mut b) = (r[0], r[1]);
+    for k in 1..6 {
+        a += r[2 * k];
+        b += r[2 * k + 1];
+    }
+    let sum = a + b + r[12];
     // `0 · sum` is 0 for a finite sum and NaN for an infinite or NaN one (a test of it
     // compiles to fewer instructions than `is_finite`'s).
     !(0.0 * sum).is_nan()

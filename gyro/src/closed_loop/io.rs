@@ -344,11 +344,11 @@ pub struct Outputs {
 }
 
 impl Outputs {
-    /// Whether every real-valued output is finite (`pll_locked`, a flag, is not a number).
+    /// The real-valued outputs in declaration order (`pll_locked`, a flag, is not a number).
     /// The destructuring names every field, so an output added to the struct must be
-    /// placed here, as a number checked or a flag left out.
+    /// placed here, as a number or as a flag left out.
     #[inline]
-    pub fn all_finite(&self) -> bool {
+    pub fn reals(&self) -> [f64; 13] {
         let Outputs {
             rate_estimate,
             quadrature_estimate,
@@ -380,8 +380,12 @@ impl Outputs {
             servo_tuning_gain,
             servo_error,
         ]
-        .iter()
-        .all(|x| x.is_finite())
+    }
+
+    /// Whether every real-valued output is finite ([`reals`](Self::reals)).
+    #[inline]
+    pub fn all_finite(&self) -> bool {
+        self.reals().iter().all(|x| x.is_finite())
     }
 
     /// The value of one output (`pll_locked` as 0 or 1).
