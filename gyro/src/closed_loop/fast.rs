@@ -447,24 +447,40 @@ impl FastPath {
     /// build the exponential operator already covers). A function of the saved state alone,
     /// not of which operators happen to be cached.
     pub(super) fn admit(&mut self, key: &Key, exponential_ready: bool) -> bool {
-        match &mut self.dwell {
-            Dwell {
-                key: Some(k),
-                count,
-            } if *k == *key => *count = count.saturating_add(1),
-            d => {
-                *d = Dwell {
-                    key: Some(*key),
-                    count: 1,
-                };
-                self.dwell_slot = None;
-            }
-        }
-        let admitted = !exponential_ready || self.dwell.count >= BUILD_DWELL;
+        let same_run = self.dwell.key.as_ref() == Some(key);
+        self.count_run(key, same_run);
+        let admitted = admits(self.dwell.count, exponential_ready);
         if !admitted {
             self.stats.waits += 1;
         }
         admitted
+    }
+
+    /// The run's count once the current interval of `key` is counted (`same_run`: the
+    /// run is of `key`).
+    #[inline(always)]
+    fn next_count(&self, same_run: bool) -> u32 {
+        if same_run {
+            self.dwell.count.saturating_add(1)
+        } else {
+            1
+        }
+    }
+
+    /// Count the current interval of `key` in the run (`same_run`: the run is of `key`;
+    /// else a new run of it starts, and the slot found for the old one is forgotten).
+    #[inline(always)]
+    fn count_run(&mut self, key: &Key, same_run: bool) {
+        let count = self.next_count(same_run);
+        if same_run {
+            self.dwell.count = count;
+        } else {
+            self.dwell = Dwell {
+                key: Some(*key),
+                count,
+            };
+            self.dwell_slot = None;
+        }
     }
 
     /// An interval the fast path does not apply to ends the run of eligible intervals.
@@ -663,12 +679,7 @@ impl FastPath {
     #[inline(always)]
     pub(super) fn plan(&self, key: &Key, exponential_ready: bool) -> Option<Planned> {
         let same_run = self.dwell.key.as_ref() == Some(key);
-        let count = if same_run {
-            self.dwell.count.saturating_add(1)
-        } else {
-            1
-        };
-        if exponential_ready && count < BUILD_DWELL {
+        if !admits(self.next_count(same_run), exponential_ready) {
             return None;
         }
         let slot = match self.dwell_slot {
@@ -682,18 +693,18 @@ impl FastPath {
     /// [`plan`](Self::plan) gave `p` for (nothing changed in between): the slot.
     #[inline]
     pub(super) fn admit_planned(&mut self, key: &Key, p: Planned) -> usize {
-        if p.same_run {
-            self.dwell.count = self.dwell.count.saturating_add(1);
-        } else {
-            self.dwell = Dwell {
-                key: Some(*key),
-                count: 1,
-            };
-        }
+        self.count_run(key, p.same_run);
         self.last = p.slot;
         self.dwell_slot = Some(p.slot);
         p.slot
     }
+}
+
+/// Whether a run of `count` intervals takes the fast path (module docs): at once where the
+/// exponential path holds no operator for the interval, else after [`BUILD_DWELL`].
+#[inline(always)]
+fn admits(count: u32, exponential_ready: bool) -> bool {
+    !exponential_ready || count >= BUILD_DWELL
 }
 
 /// What [`FastPath::plan`] found.
